@@ -1,0 +1,105 @@
+//! Command-line parsing and the commands.
+
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use swarmsearch::scenario::{Scenario, ScenarioError, apply_sets, parse_scenario};
+
+/// Exit status for bad input (usage, unreadable or invalid scenario, unwritable output).
+pub const EXIT_INPUT: i32 = 2;
+
+/// Multi-UAV cooperative search with the modified target probability map (MTPM).
+///
+/// With no command, runs the paper's comparison (30 worlds, mtpm vs tpm) into results/paper/.
+#[derive(Parser, Debug)]
+#[command(name = "swarmsearch", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one mission and write summary.json, steps.csv, tracks.csv and world.json.
+    Run(run::RunArgs),
+    /// Check a scenario file without running it.
+    Validate {
+        /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8).
+        scenario: PathBuf,
+        /// Override a field: PATH=VALUE (repeatable), e.g. uavs.count=8.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+    },
+}
+
+/// Scenarios compiled into the binary, so they work from any directory.
+pub const EMBEDDED: &[(&str, &str)] = &[
+    ("paper", include_str!("../../scenarios/paper.ron")),
+    ("small", include_str!("../../scenarios/small.ron")),
+    ("swarm8", include_str!("../../scenarios/swarm8.ron")),
+];
+
+/// Read a scenario from a file, or from the embedded copies by name, and apply `--set`s.
+pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            let name = path.to_string_lossy();
+            match EMBEDDED.iter().find(|(n, _)| *n == name) {
+                Some((_, t)) => t.to_string(),
+                None => return Err(ScenarioError::Io { path: path.to_path_buf(), source: e }),
+            }
+        }
+    };
+    let s = parse_scenario(&text, path)?;
+    apply_sets(s, sets, path)
+}
+
+/// Parse the command line and run; returns the exit status.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run(args)) => run::run(args),
+        Some(Command::Validate { scenario, sets }) => load(&scenario, &sets).map(|s| {
+            println!("{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)", scenario.display(), s.name, s.method, s.uavs.count, s.map.width, s.map.height);
+        }).map_err(|e| Failure::Input(e.to_string())),
+        None => {
+            eprintln!("the default paper batch is not built yet; try `swarmsearch run scenarios/paper.ron`");
+            Err(Failure::Input("no command".into()))
+        }
+    };
+    match result {
+        Ok(()) => 0,
+        Err(Failure::Input(msg)) => {
+            eprintln!("error: {msg}");
+            EXIT_INPUT
+        }
+        Err(Failure::Internal(msg)) => {
+            eprintln!("error: {msg}");
+            1
+        }
+    }
+}
+
+/// Why a command failed.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input: exit 2.
+    Input(String),
+    /// Something else: exit 1.
+    #[allow(dead_code)]
+    Internal(String),
+}
+
+impl From<ScenarioError> for Failure {
+    fn from(e: ScenarioError) -> Self {
+        Self::Input(e.to_string())
+    }
+}
+
+impl From<swarmsearch::output::OutputError> for Failure {
+    fn from(e: swarmsearch::output::OutputError) -> Self {
+        Self::Input(e.to_string())
+    }
+}

@@ -1,0 +1,90 @@
+//! The sensor disc: the cells within R_uav of a UAV and their eq. (9) factors, precomputed once.
+
+use bevy_ecs::prelude::Resource;
+
+/// One row of the disc: offsets `-half..=half` at row offset `dy`.
+#[derive(Debug, Clone)]
+pub struct KernelRow {
+    /// Row offset from the UAV's cell.
+    pub dy: i32,
+    /// Cells `dx` in `-half..=half` are within R_uav.
+    pub half: i32,
+    /// Index of this row's first factor in the flat arrays.
+    pub start: usize,
+}
+
+/// Cells at distance d <= R_uav between cell centres, with the factor
+/// `1 - lambda (1 - d^4 / R_uav^4)` of eq. (9) for P (lambda_P) and Aco (lambda_Aco).
+#[derive(Debug, Clone, Resource)]
+pub struct SensorKernel {
+    /// The rows, `dy` ascending.
+    pub rows: Vec<KernelRow>,
+    /// ln of the P factor, per cell of the disc (row by row, `dx` ascending).
+    pub log_p: Vec<f32>,
+    /// 1 - P factor (the share of P a search removes), per cell.
+    pub removed_p: Vec<f32>,
+    /// The Aco factor, per cell.
+    pub aco: Vec<f32>,
+    /// R_uav.
+    pub radius: f64,
+}
+
+/// The factor of eq. (9): `1 - lambda (1 - d^4 / R^4)`.
+#[inline]
+pub fn search_factor(lambda: f64, d: f64, r: f64) -> f64 {
+    let q = (d / r).powi(4);
+    1.0 - lambda * (1.0 - q)
+}
+
+impl SensorKernel {
+    /// Build the disc of radius `r` for the two elimination coefficients.
+    pub fn new(r: f64, lambda_p: f64, lambda_aco: f64) -> Self {
+        let ri = r.floor() as i32;
+        let (mut rows, mut log_p, mut removed_p, mut aco) = (vec![], vec![], vec![], vec![]);
+        for dy in -ri..=ri {
+            let rem = r * r - f64::from(dy * dy);
+            if rem < 0.0 {
+                continue;
+            }
+            let half = (rem.sqrt() + 1e-9).floor() as i32;
+            rows.push(KernelRow { dy, half, start: log_p.len() });
+            for dx in -half..=half {
+                let d = f64::from(dx * dx + dy * dy).sqrt();
+                let fp = search_factor(lambda_p, d, r);
+                log_p.push(libm::log(fp) as f32);
+                removed_p.push((1.0 - fp) as f32);
+                aco.push(search_factor(lambda_aco, d, r) as f32);
+            }
+        }
+        Self { rows, log_p, removed_p, aco, radius: r }
+    }
+
+    /// Number of cells in the disc.
+    pub fn len(&self) -> usize {
+        self.log_p.len()
+    }
+
+    /// Whether the disc is empty (never, for r >= 0).
+    pub fn is_empty(&self) -> bool {
+        self.log_p.is_empty()
+    }
+
+    /// Visit the on-map part of the disc centred at cell (cx, cy): `f(row_base, x0, k0, n)`, where
+    /// map cells `row_base + x0 .. + n` pair with kernel entries `k0 .. k0 + n`.
+    #[inline]
+    pub fn for_each_span(&self, width: u32, height: u32, cx: i32, cy: i32, mut f: impl FnMut(usize, usize, usize, usize)) {
+        for row in &self.rows {
+            let y = cy + row.dy;
+            if y < 0 || y >= height as i32 {
+                continue;
+            }
+            let x0 = (cx - row.half).max(0);
+            let x1 = (cx + row.half).min(width as i32 - 1);
+            if x1 < x0 {
+                continue;
+            }
+            let k0 = row.start + (x0 - (cx - row.half)) as usize;
+            f(y as usize * width as usize, x0 as usize, k0, (x1 - x0 + 1) as usize);
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The pheromone map, eqs. (8)-(9), with the global rise applied lazily.
+//!
+//! Every cell rises by Aco_rise each step (before sensing) and stays in [aco_min, aco_max]. Adding
+//! the rise cell by cell would cost Lx*Ly per step; instead each cell keeps the step of its last
+//! write, and the clamped rise since then is applied when the cell is read or written. The values
+//! are exactly those of the eager rule: `min(aco_max, v + rise * (k - last))`.
+
+use bevy_ecs::prelude::Resource;
+
+/// Pheromone values with the step of their last write.
+#[derive(Debug, Clone, Resource)]
+pub struct PheromoneMap {
+    value: Vec<f32>,
+    last: Vec<u32>,
+    min: f32,
+    max: f32,
+    rise: f32,
+}
+
+impl PheromoneMap {
+    /// A map of `cells` cells at (aco_min + aco_max) / 2, as at the start of the mission.
+    pub fn new(cells: usize, min: f64, max: f64, rise: f64) -> Self {
+        let init = ((min + max) / 2.0) as f32;
+        Self { value: vec![init; cells], last: vec![0; cells], min: min as f32, max: max as f32, rise: rise as f32 }
+    }
+
+    /// Aco of cell `i` at step `k` (the rise of steps `last+1 ..= k` included).
+    #[inline]
+    pub fn get(&self, i: usize, k: u32) -> f32 {
+        let steps = k.saturating_sub(self.last[i]) as f32;
+        (self.value[i] + self.rise * steps).min(self.max)
+    }
+
+    /// Multiply cells `start .. start + n` by `factors` at step `k` (eq. 9), clamped to aco_min.
+    #[inline]
+    pub fn scale_span(&mut self, start: usize, factors: &[f32], k: u32) {
+        let (rise, max, min) = (self.rise, self.max, self.min);
+        let vals = &mut self.value[start..start + factors.len()];
+        let last = &mut self.last[start..start + factors.len()];
+        for ((v, l), f) in vals.iter_mut().zip(last.iter_mut()).zip(factors) {
+            let risen = (*v + rise * k.saturating_sub(*l) as f32).min(max);
+            *v = (risen * f).max(min);
+            *l = k;
+        }
+    }
+
+    /// aco_min.
+    pub fn min(&self) -> f32 {
+        self.min
+    }
+
+    /// aco_max.
+    pub fn max(&self) -> f32 {
+        self.max
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.value.len()
+    }
+
+    /// Whether the map has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.value.is_empty()
+    }
+}

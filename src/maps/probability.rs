@@ -1,0 +1,172 @@
+//! The target probability map: the initial map of eqs. (3)-(7) (MODEL.md section 4) and its
+//! search update (MODEL.md section 3).
+//!
+//! P is stored as its natural logarithm in f32: the densities have full support and far from the
+//! bands log P reaches -1e5, where linear doubles underflow to 0 and the roulette of eq. (14) would
+//! have nothing to compare. The sums behind r_TPM (eq. 17) are kept incrementally.
+
+use crate::methods::{Covariance, Observation, PriorMethod};
+use crate::scenario::Params;
+use crate::world::WorldSpec;
+use bevy_ecs::prelude::Resource;
+use glam::DVec2;
+
+/// Cells whose term is this far (in nats) below a density's peak are left out of its
+/// normalisation sum: their share is below 1e-26 of the total.
+const NORM_CUTOFF: f64 = 60.0;
+/// Observation terms this far below a cell's largest term are left out of its log-sum-exp.
+const LSE_CUTOFF: f64 = 40.0;
+/// ln P below which a cell's share of the sum behind r_TPM is not computed (P < 2e-35).
+const NEGLIGIBLE_LOG_P: f32 = -80.0;
+
+/// The prior observations of eq. (3): target i seen `n_scan` times `tau_scan` apart, the last at
+/// t = 0 (MODEL.md section 4).
+pub fn observations(world: &WorldSpec, p: &Params) -> Vec<Vec<Observation>> {
+    world
+        .targets
+        .iter()
+        .map(|orbit| {
+            (0..p.n_scan)
+                .map(|j| {
+                    let t = -f64::from(p.n_scan - 1 - j) * p.tau_scan;
+                    let v = orbit.velocity(t);
+                    Observation { pos: orbit.position(t), speed: v.length(), heading: libm::atan2(v.y, v.x) }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// One observation's normal density, in the form the grid evaluates.
+#[derive(Debug, Clone, Copy)]
+struct Density {
+    mean: DVec2,
+    /// Inverse covariance entries: Q = a dx^2 + 2 b dx dy + c dy^2.
+    a: f64,
+    b: f64,
+    c: f64,
+    /// ln of the normalisation over the map of exp(-Q/2).
+    log_z: f64,
+    /// ln of the continuous density's constant, 1 / (2 pi sqrt(det)) (linear reading only).
+    log_const: f64,
+}
+
+impl Density {
+    fn new(mean: DVec2, cov: Covariance, width: u32, height: u32) -> Self {
+        let det = cov.xx * cov.yy - cov.xy * cov.xy;
+        let (a, b, c) = (cov.yy / det, -cov.xy / det, cov.xx / det);
+        let mut d = Self { mean, a, b, c, log_z: 0.0, log_const: -libm::log(std::f64::consts::TAU * det.sqrt()) };
+        // Normalise over the map: sum exp(-Q/2) over the window where Q/2 <= NORM_CUTOFF.
+        let hx = (2.0 * NORM_CUTOFF * cov.xx).sqrt();
+        let hy = (2.0 * NORM_CUTOFF * cov.yy).sqrt();
+        let x0 = ((mean.x - hx).floor().max(0.0)) as u32;
+        let x1 = ((mean.x + hx).ceil().min(f64::from(width))) as u32;
+        let y0 = ((mean.y - hy).floor().max(0.0)) as u32;
+        let y1 = ((mean.y + hy).ceil().min(f64::from(height))) as u32;
+        let mut sum = 0.0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                sum += libm::exp(d.log_kernel(x, y));
+            }
+        }
+        // A density centred off the map with nothing in the window still gets a finite constant.
+        d.log_z = if sum > 0.0 { libm::log(sum) } else { 0.0 };
+        d
+    }
+
+    /// -Q/2 at the centre of cell (x, y).
+    #[inline]
+    fn log_kernel(&self, x: u32, y: u32) -> f64 {
+        let dx = f64::from(x) + 0.5 - self.mean.x;
+        let dy = f64::from(y) + 0.5 - self.mean.y;
+        -0.5 * (self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy)
+    }
+}
+
+/// The initial log-probability map P(k=0) of a method: per observation a normal density
+/// normalised to sum 1 over the map, a target's map the mean over its observations, P the sum over
+/// targets (eqs. 3-7). Row-major `y * width + x`, natural log.
+///
+/// With `switches.log_space` the log-sum-exp is exact everywhere; without it (the paper's letter)
+/// the densities are linear doubles, which underflow to 0 (log P = -inf) far from the bands.
+pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
+    let (w, h) = (world.width, world.height);
+    let dens: Vec<Density> = observations(world, p)
+        .iter()
+        .flatten()
+        .map(|o| Density::new(o.pos, method.covariance(o, p), w, h))
+        .collect();
+    let mut out = vec![f32::NEG_INFINITY; w as usize * h as usize];
+    if dens.is_empty() {
+        return out;
+    }
+    let log_n = libm::log(f64::from(p.n_scan));
+    let mut terms = vec![0.0f64; dens.len()];
+    for y in 0..h {
+        let row = &mut out[y as usize * w as usize..][..w as usize];
+        for (x, cell) in row.iter_mut().enumerate() {
+            let x = x as u32;
+            if p.switches.log_space {
+                let mut max = f64::NEG_INFINITY;
+                for (t, d) in terms.iter_mut().zip(&dens) {
+                    *t = d.log_kernel(x, y) - d.log_z;
+                    max = max.max(*t);
+                }
+                let s: f64 = terms.iter().filter(|&&t| t > max - LSE_CUTOFF).map(|&t| libm::exp(t - max)).sum();
+                *cell = (max + libm::log(s) - log_n) as f32;
+            } else {
+                // Literal: linear densities with their continuous constant, normalised by the
+                // linear sum over the map; exp underflows to 0 far out.
+                let s: f64 = dens
+                    .iter()
+                    .map(|d| libm::exp(d.log_kernel(x, y) + d.log_const) / libm::exp(d.log_z + d.log_const))
+                    .sum();
+                *cell = (libm::log(s) - log_n) as f32;
+            }
+        }
+    }
+    out
+}
+
+/// The target probability map during a mission, as a resource.
+#[derive(Debug, Clone, Resource)]
+pub struct ProbabilityMap {
+    /// Lx.
+    pub width: u32,
+    /// Ly.
+    pub height: u32,
+    /// ln P per cell, row-major.
+    pub log_p: Vec<f32>,
+    /// Sum of P now, kept incrementally.
+    pub sum: f64,
+    /// Sum of P at k = 0.
+    pub sum0: f64,
+}
+
+impl ProbabilityMap {
+    /// Start a mission from an initial log map.
+    pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
+        let sum0: f64 = log_p.iter().map(|&l| libm::exp(f64::from(l))).sum();
+        Self { width, height, log_p, sum: sum0, sum0 }
+    }
+
+    /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
+    #[inline]
+    pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
+        let cells = &mut self.log_p[start..start + log_f.len()];
+        let mut lost = 0.0f64;
+        for ((l, lf), r) in cells.iter_mut().zip(log_f).zip(removed) {
+            // Below e^-80 a cell's P is < 2e-35: nothing an f64 sum of order 1 can register.
+            if *l > NEGLIGIBLE_LOG_P {
+                lost += f64::from(libm::expf(*l) * r);
+            }
+            *l += lf;
+        }
+        self.sum = (self.sum - lost).max(0.0);
+    }
+
+    /// r_TPM, eq. (17): 1 - sum P(k) / sum P(0).
+    pub fn search_rate(&self) -> f64 {
+        if self.sum0 > 0.0 { 1.0 - self.sum / self.sum0 } else { 0.0 }
+    }
+}

@@ -1,0 +1,106 @@
+//! Methods: what turns a prior observation into a normal density (MODEL.md section 4).
+//!
+//! Methods share everything but the initial probability map. Adding one means a new file with a
+//! type implementing [`PriorMethod`] and one line in [`METHODS`].
+
+mod mtpm;
+mod mtpm_axis;
+mod tpm;
+
+pub use mtpm::{Mtpm, mtpm_sigmas, rho_sign};
+pub use mtpm_axis::MtpmAxis;
+pub use tpm::Tpm;
+
+use crate::scenario::Params;
+use glam::DVec2;
+
+/// One prior sighting: true position and the instantaneous velocity of eq. (1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// (m0, n0), cells.
+    pub pos: DVec2,
+    /// v_T, cells per step.
+    pub speed: f64,
+    /// theta_T, radians from +x.
+    pub heading: f64,
+}
+
+/// A 2x2 covariance matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Covariance {
+    /// Var(x).
+    pub xx: f64,
+    /// Cov(x, y).
+    pub xy: f64,
+    /// Var(y).
+    pub yy: f64,
+}
+
+impl Covariance {
+    /// The covariance of eq. (6): sigma_x, sigma_y and the correlation rho.
+    pub fn from_sigmas(sx: f64, sy: f64, rho: f64) -> Self {
+        Self { xx: sx * sx, xy: rho * sx * sy, yy: sy * sy }
+    }
+
+    /// Standard deviations `along` and `cross` a principal axis at angle `theta`.
+    pub fn along(theta: f64, along: f64, cross: f64) -> Self {
+        let (s, c) = (libm::sin(theta), libm::cos(theta));
+        let (a2, c2) = (along * along, cross * cross);
+        Self { xx: a2 * c * c + c2 * s * s, xy: (a2 - c2) * s * c, yy: a2 * s * s + c2 * c * c }
+    }
+
+    /// Eigenvalues, smaller first.
+    pub fn eigenvalues(&self) -> (f64, f64) {
+        let mean = (self.xx + self.yy) / 2.0;
+        let r = (((self.xx - self.yy) / 2.0).powi(2) + self.xy * self.xy).sqrt();
+        (mean - r, mean + r)
+    }
+
+    /// Raise any eigenvalue below `floor` to it, keeping the eigenvectors (MODEL.md section 4).
+    pub fn clamp_eigen(self, floor: f64) -> Self {
+        let (l1, l2) = self.eigenvalues();
+        if l1 >= floor {
+            return self;
+        }
+        let l2c = l2.max(floor);
+        // Unit eigenvector of the larger eigenvalue.
+        let (vx, vy) = if self.xy.abs() > 1e-300 {
+            let (x, y) = (self.xy, l2 - self.xx);
+            let n = (x * x + y * y).sqrt();
+            (x / n, y / n)
+        } else if self.xx >= self.yy {
+            (1.0, 0.0)
+        } else {
+            (0.0, 1.0)
+        };
+        let (ux, uy) = (-vy, vx);
+        Self {
+            xx: l2c * vx * vx + floor * ux * ux,
+            xy: l2c * vx * vy + floor * ux * uy,
+            yy: l2c * vy * vy + floor * uy * uy,
+        }
+    }
+}
+
+/// A way of making the initial map: the density of one observation.
+pub trait PriorMethod: Sync + Send {
+    /// The name used in scenarios and on the command line.
+    fn name(&self) -> &'static str;
+    /// One line for `--help` and reports.
+    fn describe(&self) -> &'static str;
+    /// The covariance of the normal density centred at the observation, sigma_min applied.
+    fn covariance(&self, obs: &Observation, p: &Params) -> Covariance;
+}
+
+/// Every method, in the order they are listed to users.
+pub static METHODS: &[&dyn PriorMethod] = &[&Mtpm, &Tpm, &MtpmAxis];
+
+/// The method called `name`.
+pub fn find(name: &str) -> Option<&'static dyn PriorMethod> {
+    METHODS.iter().copied().find(|m| m.name() == name)
+}
+
+/// The valid names, comma separated.
+pub fn names() -> String {
+    METHODS.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+}

@@ -1,0 +1,153 @@
+//! Writing a run's files atomically: `summary.json`, `steps.csv`, `tracks.csv`, `world.json` and
+//! `priors/<method>.f32`. Every file goes to a temporary name in the same directory first and is
+//! renamed into place, so a crash never leaves a half-written file.
+
+use crate::prepared::PreparedWorld;
+use crate::runner::MissionOutput;
+use crate::scenario::Switches;
+use serde::Serialize;
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// An output file could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}: {source}", path.display())]
+pub struct OutputError {
+    /// The file or directory.
+    pub path: PathBuf,
+    /// What the OS said.
+    pub source: io::Error,
+}
+
+/// Write `bytes` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let err = |source| OutputError { path: path.to_path_buf(), source };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(err)?;
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        err(e)
+    })
+}
+
+/// Serialise rows as CSV (header from the row type's field names).
+pub fn csv_bytes<T: Serialize>(rows: &[T]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).expect("rows of plain fields always serialise");
+    }
+    w.into_inner().expect("writing to memory cannot fail")
+}
+
+/// Pretty JSON with a trailing newline.
+pub fn json_bytes<T: Serialize>(v: &T) -> Vec<u8> {
+    let mut b = serde_json::to_vec_pretty(v).expect("plain data always serialises");
+    b.push(b'\n');
+    b
+}
+
+#[derive(Serialize)]
+struct RunSummaryFile<'a> {
+    kind: &'static str,
+    version: &'static str,
+    scenario_name: &'a str,
+    #[serde(flatten)]
+    summary: &'a crate::runner::RunSummary,
+    switches: Switches,
+    scenario: &'a crate::scenario::Scenario,
+}
+
+#[derive(Serialize)]
+struct WorldFile<'a> {
+    width: u32,
+    height: u32,
+    cell_km: f64,
+    step_s: f64,
+    r_uav: f64,
+    r_atk: f64,
+    r_safe: f64,
+    r_rep: f64,
+    lambda_p: f64,
+    airports: Vec<[f64; 2]>,
+    obstacles: Vec<ObstacleRow>,
+    targets: Vec<TargetRow>,
+    captures: &'a [crate::metrics::Event],
+    landings: &'a [crate::metrics::Event],
+    lost: &'a [crate::metrics::Event],
+}
+
+#[derive(Serialize)]
+struct ObstacleRow {
+    x: f64,
+    y: f64,
+    r: f64,
+}
+
+#[derive(Serialize)]
+struct TargetRow {
+    cx: f64,
+    cy: f64,
+    rx: f64,
+    ry: f64,
+    omega: f64,
+    phase: f64,
+}
+
+/// The scenario as it was run: the world seed in `seed`, the method in `method`.
+pub fn resolved_scenario(prepared: &PreparedWorld, method: &str) -> crate::scenario::Scenario {
+    let mut s = prepared.scenario.clone();
+    s.seed = prepared.world_seed;
+    s.method = method.to_string();
+    s
+}
+
+/// Write every file of a run into `dir`.
+pub fn write_run_dir(dir: &Path, prepared: &PreparedWorld, out: &MissionOutput) -> Result<(), OutputError> {
+    let scenario = resolved_scenario(prepared, &out.summary.method);
+    let p = &prepared.params;
+    let summary = RunSummaryFile {
+        kind: "run",
+        version: env!("CARGO_PKG_VERSION"),
+        scenario_name: &prepared.scenario.name,
+        summary: &out.summary,
+        switches: p.switches,
+        scenario: &scenario,
+    };
+    write_atomic(&dir.join("summary.json"), &json_bytes(&summary))?;
+    write_atomic(&dir.join("steps.csv"), &csv_bytes(&out.record.steps))?;
+    write_atomic(&dir.join("tracks.csv"), &csv_bytes(&out.record.tracks))?;
+    let w = &prepared.world;
+    let world = WorldFile {
+        width: w.width,
+        height: w.height,
+        cell_km: p.cell_km,
+        step_s: p.step_s,
+        r_uav: p.r_uav,
+        r_atk: p.r_atk,
+        r_safe: p.r_safe,
+        r_rep: p.r_rep,
+        lambda_p: p.lambda_p,
+        airports: w.airports.iter().map(|a| [a.x, a.y]).collect(),
+        obstacles: w.obstacles.iter().map(|o| ObstacleRow { x: o.centre.x, y: o.centre.y, r: o.radius }).collect(),
+        targets: w
+            .targets
+            .iter()
+            .map(|t| TargetRow { cx: t.centre.x, cy: t.centre.y, rx: t.rx, ry: t.ry, omega: t.omega, phase: t.phase })
+            .collect(),
+        captures: &out.record.captures,
+        landings: &out.record.landings,
+        lost: &out.record.lost,
+    };
+    write_atomic(&dir.join("world.json"), &json_bytes(&world))?;
+    Ok(())
+}
+
+/// Write a method's initial log-probability map as raw little-endian f32 (`y * width + x`).
+pub fn write_prior(dir: &Path, method: &str, log_p: &[f32]) -> Result<(), OutputError> {
+    let bytes: Vec<u8> = log_p.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write_atomic(&dir.join("priors").join(format!("{method}.f32")), &bytes)
+}

@@ -1,0 +1,83 @@
+//! The candidate set S_op of eq. (2) and its fallbacks (MODEL.md section 2).
+
+use super::moves::{NEIGHBOURS, angle_between, centre, move_angle, on_map};
+use crate::world::Obstacle;
+use glam::{DVec2, IVec2};
+
+/// Tolerance on angle comparisons (moves are at multiples of 45 degrees).
+pub const ANGLE_EPS: f64 = 1e-9;
+
+/// What the constraints leave a UAV.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CandidateSet {
+    /// S_op: the moves satisfying every constraint, in neighbour order.
+    Options(Vec<IVec2>),
+    /// No move satisfies them all: the one forced move (MODEL.md's fallback).
+    Fallback(IVec2),
+}
+
+/// The world as the constraints see it.
+pub struct ConstraintInput<'a> {
+    /// Lx.
+    pub width: u32,
+    /// Ly.
+    pub height: u32,
+    /// phi_max.
+    pub phi_max: f64,
+    /// R_safe.
+    pub r_safe: f64,
+    /// No-fly zones.
+    pub obstacles: &'a [Obstacle],
+    /// Positions of the other flying UAVs.
+    pub others: &'a [DVec2],
+    /// Whether S_o and S_u are hard constraints.
+    pub hard: bool,
+}
+
+/// Smallest distance from `p` to an obstacle boundary.
+pub fn clearance(obstacles: &[Obstacle], p: DVec2) -> f64 {
+    obstacles.iter().map(|o| o.boundary_distance(p)).fold(f64::INFINITY, f64::min)
+}
+
+/// S_op for a UAV at `cell` heading `heading` (eq. 2): within phi_max of the heading (S_p), on the
+/// map, at least R_safe from every obstacle boundary (S_o) and every other flying UAV (S_u).
+///
+/// When no move satisfies them all: the on-map move within phi_max of largest clearance, or, when
+/// none is within phi_max (at a wall), the on-map move of smallest turn.
+pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> CandidateSet {
+    let turn = |d: IVec2| angle_between(move_angle(d), heading);
+    let in_p: Vec<IVec2> = NEIGHBOURS
+        .iter()
+        .copied()
+        .filter(|&d| turn(d) <= c.phi_max + ANGLE_EPS && on_map(cell + d, c.width, c.height))
+        .collect();
+    let safe = |d: &IVec2| {
+        let p = centre(cell + *d);
+        !c.hard
+            || (clearance(c.obstacles, p) >= c.r_safe
+                && c.others.iter().all(|o| o.distance(p) >= c.r_safe))
+    };
+    let options: Vec<IVec2> = in_p.iter().copied().filter(safe).collect();
+    if !options.is_empty() {
+        return CandidateSet::Options(options);
+    }
+    if !in_p.is_empty() {
+        // Largest clearance; ties to the smallest turn, then neighbour order.
+        let best = in_p
+            .iter()
+            .copied()
+            .max_by(|a, b| {
+                let (ca, cb) = (clearance(c.obstacles, centre(cell + *a)), clearance(c.obstacles, centre(cell + *b)));
+                ca.total_cmp(&cb).then(turn(*b).total_cmp(&turn(*a)))
+            })
+            .expect("non-empty");
+        return CandidateSet::Fallback(best);
+    }
+    let best = NEIGHBOURS
+        .iter()
+        .copied()
+        .filter(|&d| on_map(cell + d, c.width, c.height))
+        .min_by(|a, b| turn(*a).total_cmp(&turn(*b)))
+        .expect("a map of at least 2x2 cells leaves every cell a neighbour");
+    CandidateSet::Fallback(best)
+}

@@ -1,0 +1,213 @@
+//! The geodesic return field (MODEL.md section 2) and the free-space mask it is built on.
+//!
+//! A straight-line return attraction has local minima behind obstacles. Once per world we compute
+//! G, the shortest-path distance from every cell to the nearest airport over 8-neighbour moves; a
+//! diagonal step may not cut the corner of a blocked cell (one violating S_o), and blocked cells
+//! cost `BLOCKED_FACTOR` times their length rather than infinity, so G exists everywhere and leads
+//! a UAV out of the margin first. Following the neighbour of least G(n) + cost is a navigation
+//! function: no local minima.
+
+use crate::world::WorldSpec;
+use glam::{DVec2, IVec2};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Cost factor of a step that touches a blocked cell.
+pub const BLOCKED_FACTOR: u64 = 10;
+/// Fixed-point scale of the integer path costs (an orthogonal step costs 1000).
+const SCALE: f64 = 1000.0;
+const ORTHO: u64 = 1000;
+const DIAG: u64 = 1414; // sqrt(2) * 1000, rounded: relative error 1.5e-4
+
+/// The 8 neighbour offsets, counter-clockwise from +x.
+pub const NEIGHBOURS: [IVec2; 8] = [
+    IVec2::new(1, 0),
+    IVec2::new(1, 1),
+    IVec2::new(0, 1),
+    IVec2::new(-1, 1),
+    IVec2::new(-1, 0),
+    IVec2::new(-1, -1),
+    IVec2::new(0, -1),
+    IVec2::new(1, -1),
+];
+
+/// Which cells satisfy S_o (their centre is at least R_safe from every obstacle boundary).
+#[derive(Debug, Clone)]
+pub struct FreeMask {
+    /// Lx.
+    pub width: u32,
+    /// Ly.
+    pub height: u32,
+    /// Row-major (`y * width + x`), true where the cell centre is clear.
+    pub free: Vec<bool>,
+}
+
+impl FreeMask {
+    /// Rasterise the obstacles' R_safe margins: each obstacle touches only its bounding box.
+    pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
+        let (w, h) = (world.width as i64, world.height as i64);
+        let mut free = vec![true; (w * h) as usize];
+        for o in &world.obstacles {
+            let reach = o.radius + r_safe;
+            let x0 = ((o.centre.x - reach).floor() as i64).clamp(0, w);
+            let x1 = ((o.centre.x + reach).ceil() as i64).clamp(0, w);
+            let y0 = ((o.centre.y - reach).floor() as i64).clamp(0, h);
+            let y1 = ((o.centre.y + reach).ceil() as i64).clamp(0, h);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                    if o.boundary_distance(c) < r_safe {
+                        free[(y * w + x) as usize] = false;
+                    }
+                }
+            }
+        }
+        Self { width: world.width, height: world.height, free }
+    }
+
+    /// The cell index containing point `p`, if it is on the map.
+    pub fn index_of(&self, p: DVec2) -> Option<usize> {
+        let (x, y) = (p.x.floor(), p.y.floor());
+        (x >= 0.0 && y >= 0.0 && x < f64::from(self.width) && y < f64::from(self.height))
+            .then(|| y as usize * self.width as usize + x as usize)
+    }
+
+    #[inline]
+    fn in_map(&self, c: IVec2) -> bool {
+        c.x >= 0 && c.y >= 0 && (c.x as u32) < self.width && (c.y as u32) < self.height
+    }
+
+    #[inline]
+    fn idx(&self, c: IVec2) -> usize {
+        c.y as usize * self.width as usize + c.x as usize
+    }
+
+    /// Whether a diagonal step from `c` by `d` cuts the corner of a blocked cell.
+    #[inline]
+    fn cuts_corner(&self, c: IVec2, d: IVec2) -> bool {
+        d.x != 0
+            && d.y != 0
+            && (!self.free[self.idx(IVec2::new(c.x + d.x, c.y))]
+                || !self.free[self.idx(IVec2::new(c.x, c.y + d.y))])
+    }
+}
+
+/// Cells reachable from the cells of `from` through free cells (8-neighbour, no corner cutting).
+pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
+    let mut seen = vec![false; mask.free.len()];
+    let mut stack: Vec<IVec2> = Vec::new();
+    for p in from {
+        if let Some(i) = mask.index_of(*p).filter(|&i| mask.free[i]) {
+            seen[i] = true;
+            stack.push(IVec2::new((i % mask.width as usize) as i32, (i / mask.width as usize) as i32));
+        }
+    }
+    while let Some(c) = stack.pop() {
+        for d in NEIGHBOURS {
+            let n = c + d;
+            if !mask.in_map(n) {
+                continue;
+            }
+            let i = mask.idx(n);
+            if seen[i] || !mask.free[i] || mask.cuts_corner(c, d) {
+                continue;
+            }
+            seen[i] = true;
+            stack.push(n);
+        }
+    }
+    seen
+}
+
+/// G: shortest-path distance (cells, blocked steps weighted) from each cell to the nearest airport.
+#[derive(Debug, Clone)]
+pub struct GeodesicField {
+    /// Lx.
+    pub width: u32,
+    /// Ly.
+    pub height: u32,
+    /// Row-major distances.
+    pub dist: Vec<f32>,
+    /// The mask the field was built on.
+    pub mask: FreeMask,
+}
+
+impl GeodesicField {
+    /// Dijkstra from every airport cell over the whole map (once per world).
+    pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
+        let mask = FreeMask::new(world, r_safe);
+        let n = mask.free.len();
+        let mut best = vec![u64::MAX; n];
+        let mut heap = BinaryHeap::new();
+        for a in &world.airports {
+            if let Some(i) = mask.index_of(*a) {
+                best[i] = 0;
+                heap.push(Reverse((0u64, i as u32)));
+            }
+        }
+        let w = mask.width as usize;
+        while let Some(Reverse((d, i))) = heap.pop() {
+            let i = i as usize;
+            if d > best[i] {
+                continue;
+            }
+            let c = IVec2::new((i % w) as i32, (i / w) as i32);
+            let here_free = mask.free[i];
+            for dir in NEIGHBOURS {
+                let nb = c + dir;
+                if !mask.in_map(nb) {
+                    continue;
+                }
+                let j = mask.idx(nb);
+                let both_free = here_free && mask.free[j];
+                if both_free && mask.cuts_corner(c, dir) {
+                    continue;
+                }
+                let len = if dir.x != 0 && dir.y != 0 { DIAG } else { ORTHO };
+                let cost = if both_free { len } else { len * BLOCKED_FACTOR };
+                let nd = d + cost;
+                if nd < best[j] {
+                    best[j] = nd;
+                    heap.push(Reverse((nd, j as u32)));
+                }
+            }
+        }
+        let dist = best.iter().map(|&b| (b as f64 / SCALE) as f32).collect();
+        Self { width: mask.width, height: mask.height, dist, mask }
+    }
+
+    /// G at a cell.
+    #[inline]
+    pub fn at(&self, c: IVec2) -> f64 {
+        f64::from(self.dist[c.y as usize * self.width as usize + c.x as usize])
+    }
+
+    /// The step of steepest descent from `c`: the neighbour n minimising G(n) + cost with
+    /// G(n) < G(c); `None` at an airport cell (the bottom of the field).
+    pub fn descent(&self, c: IVec2) -> Option<IVec2> {
+        let here = self.at(c);
+        let i = self.mask.idx(c);
+        let mut best: Option<(f64, IVec2)> = None;
+        for dir in NEIGHBOURS {
+            let nb = c + dir;
+            if !self.mask.in_map(nb) {
+                continue;
+            }
+            let j = self.mask.idx(nb);
+            let both_free = self.mask.free[i] && self.mask.free[j];
+            if both_free && self.mask.cuts_corner(c, dir) {
+                continue;
+            }
+            let g = self.at(nb);
+            if g >= here {
+                continue;
+            }
+            let len = if dir.x != 0 && dir.y != 0 { DIAG } else { ORTHO };
+            let cost = (if both_free { len } else { len * BLOCKED_FACTOR }) as f64 / SCALE;
+            if best.is_none_or(|(b, _)| g + cost < b) {
+                best = Some((g + cost, dir));
+            }
+        }
+        best.map(|(_, d)| d)
+    }
+}

@@ -1,0 +1,338 @@
+//! The scenario: one RON file describes a whole experiment (MODEL.md sections 1-7).
+//!
+//! Every constant of MODEL.md is a named field whose default is MODEL.md's, so a file states only
+//! what it changes. Switches that depart from the paper's letter are `Option`s resolved by the
+//! [`Profile`] (MODEL.md section 7b): `None` means "whatever the profile says".
+
+mod load;
+mod resolve;
+mod set;
+mod validate;
+
+pub use load::{ScenarioError, load_scenario, parse_scenario};
+pub use resolve::{Params, ReturnPath, Switches};
+pub use set::apply_sets;
+pub use validate::{Problem, airport_points};
+
+use serde::{Deserialize, Serialize};
+
+/// A whole experiment, as written in a RON file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// Name used in default output directories.
+    pub name: String,
+    /// Seed of the world generator and of the UAV random streams.
+    pub seed: u64,
+    /// Initial probability map method: `mtpm`, `tpm` or `mtpm_axis` (see [`crate::methods`]).
+    pub method: String,
+    /// `default` (this project's reading) or `literal` (the paper's letter), MODEL.md 7b.
+    pub profile: Profile,
+    /// Mission length limit in steps; reaching it is reported as a timeout.
+    pub max_steps: u32,
+    /// The grid.
+    pub map: MapSpec,
+    /// Return points.
+    pub airports: Airports,
+    /// UAV parameters, resources and return rule.
+    pub uavs: UavSpec,
+    /// Sensor and capture.
+    pub sensing: SensingSpec,
+    /// Pheromone map, eqs. (8)-(9).
+    pub pheromone: PheromoneSpec,
+    /// Artificial potential field, eqs. (10)-(12).
+    pub apf: ApfSpec,
+    /// APF/ACO decision, eqs. (13)-(14) and the constraints of eq. (2).
+    pub decision: DecisionSpec,
+    /// Prior observations and the initial maps, eqs. (3)-(7).
+    pub prior: PriorSpec,
+    /// Targets and obstacles: generated (section 5.1) or listed.
+    pub world: WorldSource,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "scenario".into(),
+            seed: 0,
+            method: "mtpm".into(),
+            profile: Profile::Default,
+            max_steps: 10_000,
+            map: MapSpec::default(),
+            airports: Airports::Corners,
+            uavs: UavSpec::default(),
+            sensing: SensingSpec::default(),
+            pheromone: PheromoneSpec::default(),
+            apf: ApfSpec::default(),
+            decision: DecisionSpec::default(),
+            prior: PriorSpec::default(),
+            world: WorldSource::Generated(GeneratorSpec::default()),
+        }
+    }
+}
+
+/// Which reading of the paper the `Option` switches default to (MODEL.md 7b).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// MODEL.md's reading: hard constraints, geodesic return, reserve, edge repulsion, log space.
+    #[default]
+    Default,
+    /// The paper's letter: every departure switched back.
+    Literal,
+}
+
+/// The grid: `width x height` cells of `cell_km` km, one step is `step_s` seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MapSpec {
+    /// Lx, cells.
+    pub width: u32,
+    /// Ly, cells.
+    pub height: u32,
+    /// Size of one cell in km (0.2 in the paper; used only for reporting).
+    pub cell_km: f64,
+    /// tau_k, seconds per step (5 in the paper; used only for reporting and `Time`).
+    pub step_s: f64,
+}
+
+impl Default for MapSpec {
+    fn default() -> Self {
+        Self { width: 1000, height: 1000, cell_km: 0.2, step_s: 5.0 }
+    }
+}
+
+/// Return points (airports).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Airports {
+    /// The centres of the four corner cells (the paper's section 5.1).
+    Corners,
+    /// Explicit points in cell coordinates, `[(x, y), ...]`.
+    At(Vec<(f64, f64)>),
+}
+
+/// UAV parameters (Table 1) and the return rule S_e (eq. 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UavSpec {
+    /// N_uav. UAV i starts at airport i mod (number of airports).
+    pub count: u32,
+    /// E_uav, flight resource in cells of flight.
+    pub resource: f64,
+    /// phi_max, maximum turn per step, radians.
+    pub phi_max: f64,
+    /// R_safe, cells: minimum distance to obstacle boundaries and other UAVs.
+    pub r_safe: f64,
+    /// R_rep, cells: range of the repulsive fields.
+    pub r_rep: f64,
+    /// lambda_E, return parameter of S_e.
+    pub lambda_e: f64,
+    /// e_reserve, cells added to the S_e threshold (`None`: 10, or 0 under `literal`).
+    pub e_reserve: Option<f64>,
+    /// A Returning UAV lands within this many cells of an airport.
+    pub land_radius: f64,
+    /// Steps between take-offs of UAVs that share an airport.
+    pub takeoff_interval: u32,
+    /// `geodesic` or `straight` return distance and direction (`None`: profile).
+    pub return_path: Option<ReturnPath>,
+}
+
+impl Default for UavSpec {
+    fn default() -> Self {
+        Self {
+            count: 4,
+            resource: 2400.0,
+            phi_max: std::f64::consts::FRAC_PI_4,
+            r_safe: 4.0,
+            r_rep: 10.0,
+            lambda_e: 1.3,
+            e_reserve: None,
+            land_radius: 1.5,
+            takeoff_interval: 10,
+            return_path: None,
+        }
+    }
+}
+
+/// Sensor and capture radii and the probability-map search update.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensingSpec {
+    /// R_uav, detection radius, cells.
+    pub r_uav: f64,
+    /// R_atk, capture radius, cells.
+    pub r_atk: f64,
+    /// lambda_P, probability elimination coefficient of the search update.
+    pub lambda_p: f64,
+}
+
+impl Default for SensingSpec {
+    fn default() -> Self {
+        Self { r_uav: 50.0, r_atk: 5.0, lambda_p: 0.1 }
+    }
+}
+
+/// The pheromone map, eqs. (8)-(9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PheromoneSpec {
+    /// aco_min.
+    pub min: f64,
+    /// aco_max.
+    pub max: f64,
+    /// Aco_rise, global rise per step.
+    pub rise: f64,
+    /// lambda_Aco, elimination coefficient.
+    pub lambda: f64,
+}
+
+impl Default for PheromoneSpec {
+    fn default() -> Self {
+        Self { min: 0.1, max: 1.0, rise: 0.0005, lambda: 0.1 }
+    }
+}
+
+/// The artificial potential field, eqs. (10)-(12).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ApfSpec {
+    /// Map edges repel Searching UAVs like obstacle boundaries (`None`: profile).
+    pub edge_repulsion: Option<bool>,
+}
+
+/// The decision rule, eqs. (13)-(14), and the constraints of eq. (2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DecisionSpec {
+    /// alpha, weight of P in the roulette.
+    pub alpha: f64,
+    /// beta, weight of Aco in the roulette.
+    pub beta: f64,
+    /// Evaluate P and Aco this many cells ahead along each candidate (1 = the paper).
+    pub lookahead: u32,
+    /// S_o and S_u are hard constraints on the candidate set (`None`: profile).
+    pub hard_constraints: Option<bool>,
+}
+
+impl Default for DecisionSpec {
+    fn default() -> Self {
+        Self { alpha: 1.0, beta: 1.0, lookahead: 1, hard_constraints: None }
+    }
+}
+
+/// Prior observations and the initial probability maps, eqs. (3)-(7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PriorSpec {
+    /// N_scan, observations of each target before the mission.
+    pub n_scan: u32,
+    /// tau_scan, steps between observations.
+    pub tau_scan: f64,
+    /// |rho| of eq. (6).
+    pub rho_mag: f64,
+    /// sigma_min, cells: smallest standard deviation a density may have.
+    pub sigma_min: f64,
+    /// Cross-track sigma of `mtpm_axis`, cells.
+    pub sigma_cross: f64,
+    /// Store P as its logarithm with full-support densities (`None`: profile).
+    pub log_space: Option<bool>,
+    /// Clamp the covariance's smaller eigenvalue (true) or sigma_x, sigma_y separately (false).
+    pub eigen_clamp: Option<bool>,
+}
+
+impl Default for PriorSpec {
+    fn default() -> Self {
+        Self {
+            n_scan: 4,
+            tau_scan: 120.0,
+            rho_mag: 0.9,
+            sigma_min: 1.0,
+            sigma_cross: 4.0,
+            log_space: None,
+            eigen_clamp: None,
+        }
+    }
+}
+
+/// Targets and obstacles: drawn by the Monte Carlo generator or listed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WorldSource {
+    /// Drawn from ranges (section 5.1, Table 2), seeded by the scenario seed.
+    Generated(GeneratorSpec),
+    /// Listed explicitly.
+    Explicit(ExplicitWorld),
+}
+
+/// Ranges of the Monte Carlo generator (Table 2). All ranges are uniform `(low, high)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GeneratorSpec {
+    /// N_T.
+    pub targets: u32,
+    /// N_O.
+    pub obstacles: u32,
+    /// R_Tx and R_Ty range, cells.
+    pub target_radius: (f64, f64),
+    /// V_T range, cells per step.
+    pub target_speed: (f64, f64),
+    /// R_O range, cells.
+    pub obstacle_radius: (f64, f64),
+    /// Whole-world draws before giving up with an error.
+    pub max_tries: u32,
+    /// Require every airport and orbit in one connected free region (`None`: profile).
+    pub connected_check: Option<bool>,
+}
+
+impl Default for GeneratorSpec {
+    fn default() -> Self {
+        Self {
+            targets: 10,
+            obstacles: 20,
+            target_radius: (20.0, 50.0),
+            target_speed: (0.4, 0.7),
+            obstacle_radius: (20.0, 50.0),
+            max_tries: 200,
+            connected_check: None,
+        }
+    }
+}
+
+/// An explicitly listed world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExplicitWorld {
+    /// Target orbits.
+    pub targets: Vec<TargetSpec>,
+    /// No-fly zones.
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+/// One target's orbit, eq. (1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// (C_Tx, C_Ty), cells.
+    pub centre: (f64, f64),
+    /// (R_Tx, R_Ty), cells.
+    pub radius: (f64, f64),
+    /// V_T, cells per step; omega = V_T / ((R_Tx + R_Ty) / 2).
+    pub speed: f64,
+    /// omega * t0, the phase at t = 0, radians.
+    #[serde(default)]
+    pub phase: f64,
+    /// Clockwise orbits have omega < 0.
+    #[serde(default)]
+    pub clockwise: bool,
+}
+
+/// One circular no-fly zone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// (C_Ox, C_Oy), cells.
+    pub centre: (f64, f64),
+    /// R_O, cells.
+    pub radius: f64,
+}

@@ -1,0 +1,158 @@
+//! Resolving a [`Scenario`] into the flat constants the systems read, with the profile applied.
+
+use super::{Profile, Scenario, WorldSource};
+use bevy_ecs::prelude::Resource;
+use serde::{Deserialize, Serialize};
+
+/// How a Returning UAV measures its distance home and which way it turns (MODEL.md section 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReturnPath {
+    /// Shortest-path field around obstacles (a navigation function: no local minima).
+    Geodesic,
+    /// Straight line to the nearest airport, the paper's literal rule.
+    Straight,
+}
+
+/// The departures from the paper's letter, each resolved (MODEL.md 7b).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Switches {
+    /// S_o and S_u restrict the candidate set.
+    pub hard_constraints: bool,
+    /// Return distance and direction.
+    pub return_path: ReturnPath,
+    /// Reserve added to the S_e threshold, cells.
+    pub e_reserve: f64,
+    /// Map edges repel Searching UAVs.
+    pub edge_repulsion: bool,
+    /// Full-support log-space densities (false: linear doubles that underflow).
+    pub log_space: bool,
+    /// Eigenvalue clamp of the covariance (false: sigma_x, sigma_y clamped separately).
+    pub eigen_clamp: bool,
+    /// Generator requires one connected free region.
+    pub connected_check: bool,
+}
+
+impl Switches {
+    /// Resolve the optional switches of a scenario against its profile.
+    pub fn resolve(s: &Scenario) -> Self {
+        let lit = s.profile == Profile::Literal;
+        let connected = match &s.world {
+            WorldSource::Generated(g) => g.connected_check,
+            WorldSource::Explicit(_) => None,
+        };
+        Self {
+            hard_constraints: s.decision.hard_constraints.unwrap_or(!lit),
+            return_path: s.uavs.return_path.unwrap_or(if lit {
+                ReturnPath::Straight
+            } else {
+                ReturnPath::Geodesic
+            }),
+            e_reserve: s.uavs.e_reserve.unwrap_or(if lit { 0.0 } else { 10.0 }),
+            edge_repulsion: s.apf.edge_repulsion.unwrap_or(!lit),
+            log_space: s.prior.log_space.unwrap_or(!lit),
+            eigen_clamp: s.prior.eigen_clamp.unwrap_or(!lit),
+            connected_check: connected.unwrap_or(!lit),
+        }
+    }
+}
+
+/// The resolved constants of one mission: what every system reads.
+#[derive(Debug, Clone, PartialEq, Resource, Serialize, Deserialize)]
+pub struct Params {
+    /// Lx.
+    pub width: u32,
+    /// Ly.
+    pub height: u32,
+    /// km per cell.
+    pub cell_km: f64,
+    /// Seconds per step.
+    pub step_s: f64,
+    /// Step limit.
+    pub max_steps: u32,
+    /// N_uav.
+    pub uav_count: u32,
+    /// E_uav.
+    pub resource: f64,
+    /// phi_max.
+    pub phi_max: f64,
+    /// R_safe.
+    pub r_safe: f64,
+    /// R_rep.
+    pub r_rep: f64,
+    /// lambda_E.
+    pub lambda_e: f64,
+    /// Landing radius.
+    pub land_radius: f64,
+    /// Steps between take-offs from one airport.
+    pub takeoff_interval: u32,
+    /// R_uav.
+    pub r_uav: f64,
+    /// R_atk.
+    pub r_atk: f64,
+    /// lambda_P.
+    pub lambda_p: f64,
+    /// aco_min.
+    pub aco_min: f64,
+    /// aco_max.
+    pub aco_max: f64,
+    /// Aco_rise.
+    pub aco_rise: f64,
+    /// lambda_Aco.
+    pub lambda_aco: f64,
+    /// alpha.
+    pub alpha: f64,
+    /// beta.
+    pub beta: f64,
+    /// Look-ahead distance of the roulette, cells.
+    pub lookahead: u32,
+    /// N_scan.
+    pub n_scan: u32,
+    /// tau_scan.
+    pub tau_scan: f64,
+    /// |rho|.
+    pub rho_mag: f64,
+    /// sigma_min.
+    pub sigma_min: f64,
+    /// sigma_cross of `mtpm_axis`.
+    pub sigma_cross: f64,
+    /// The resolved switches.
+    pub switches: Switches,
+}
+
+impl Params {
+    /// Flatten a scenario.
+    pub fn from_scenario(s: &Scenario) -> Self {
+        Self {
+            width: s.map.width,
+            height: s.map.height,
+            cell_km: s.map.cell_km,
+            step_s: s.map.step_s,
+            max_steps: s.max_steps,
+            uav_count: s.uavs.count,
+            resource: s.uavs.resource,
+            phi_max: s.uavs.phi_max,
+            r_safe: s.uavs.r_safe,
+            r_rep: s.uavs.r_rep,
+            lambda_e: s.uavs.lambda_e,
+            land_radius: s.uavs.land_radius,
+            takeoff_interval: s.uavs.takeoff_interval,
+            r_uav: s.sensing.r_uav,
+            r_atk: s.sensing.r_atk,
+            lambda_p: s.sensing.lambda_p,
+            aco_min: s.pheromone.min,
+            aco_max: s.pheromone.max,
+            aco_rise: s.pheromone.rise,
+            lambda_aco: s.pheromone.lambda,
+            alpha: s.decision.alpha,
+            beta: s.decision.beta,
+            lookahead: s.decision.lookahead,
+            n_scan: s.prior.n_scan,
+            tau_scan: s.prior.tau_scan,
+            rho_mag: s.prior.rho_mag,
+            sigma_min: s.prior.sigma_min,
+            sigma_cross: s.prior.sigma_cross,
+            switches: Switches::resolve(s),
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! `--set PATH=VALUE`: override any scenario field by its documented path.
+
+use super::{Scenario, ScenarioError};
+use serde_json::Value;
+use std::path::Path;
+
+/// Apply `PATH=VALUE` overrides in order, then validate as a file would be validated.
+///
+/// `PATH` is the dotted field path (`uavs.count`, `world.targets`: the variant of an enum such as
+/// `world: generated(..)` is stepped through). `VALUE` is JSON or RON-like (`8`, `0.3`, `true`,
+/// `(20, 50)`, `tpm`, `literal`).
+pub fn apply_sets(scenario: Scenario, sets: &[String], file: &Path) -> Result<Scenario, ScenarioError> {
+    if sets.is_empty() {
+        return Ok(scenario);
+    }
+    let mut root = serde_json::to_value(&scenario).expect("a scenario always serialises");
+    for arg in sets {
+        let err = |message: String| ScenarioError::Set { arg: arg.clone(), message };
+        let (path, raw) = arg
+            .split_once('=')
+            .ok_or_else(|| err("expected PATH=VALUE, e.g. uavs.count=8".into()))?;
+        let slot = navigate(&mut root, path.trim()).map_err(err)?;
+        *slot = parse_value(raw.trim());
+        let attempt: Result<Scenario, _> = serde_json::from_value(root.clone());
+        if let Err(e) = attempt {
+            return Err(err(format!("invalid value {raw:?} for {path}: {e}")));
+        }
+    }
+    let scenario: Scenario = serde_json::from_value(root).expect("checked above");
+    super::load::check(scenario, None, file).map_err(|e| match e {
+        ScenarioError::Invalid { problems, .. } => ScenarioError::Set {
+            arg: sets.join(" "),
+            message: problems.iter().map(|p| format!("{}: {}", p.path, p.message)).collect::<Vec<_>>().join("; "),
+        },
+        other => other,
+    })
+}
+
+fn navigate<'a>(mut at: &'a mut Value, path: &str) -> Result<&'a mut Value, String> {
+    if path.is_empty() {
+        return Err("empty field path".into());
+    }
+    for seg in path.split('.') {
+        let Value::Object(map) = at else {
+            return Err(format!("{seg:?} is below a value that has no fields"));
+        };
+        // Step through an externally tagged enum variant such as {"generated": {...}}.
+        let through = !map.contains_key(seg) && map.len() == 1 && map.values().all(Value::is_object);
+        let map = if through {
+            match map.values_mut().next() {
+                Some(Value::Object(inner)) => inner,
+                _ => unreachable!("checked to be an object"),
+            }
+        } else {
+            map
+        };
+        if !map.contains_key(seg) {
+            let valid: Vec<&str> = map.keys().map(String::as_str).collect();
+            return Err(format!("no field {seg:?} here; valid fields: {}", valid.join(", ")));
+        }
+        at = map.get_mut(seg).expect("checked");
+    }
+    Ok(at)
+}
+
+fn parse_value(raw: &str) -> Value {
+    if let Ok(v) = serde_json::from_str(raw) {
+        return v;
+    }
+    let bracketed = raw.replace('(', "[").replace(')', "]");
+    if let Ok(v) = serde_json::from_str(&bracketed) {
+        return v;
+    }
+    match raw {
+        "None" | "none" => Value::Null,
+        _ => Value::String(raw.trim_matches('"').to_string()),
+    }
+}

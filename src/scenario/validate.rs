@@ -1,0 +1,214 @@
+//! Range and consistency checks of a parsed scenario. Each problem names its field path.
+
+use super::{Airports, Scenario, WorldSource};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// Largest map accepted, in cells (about 12 bytes per cell are needed for all maps).
+pub const MAX_CELLS: u64 = 100_000_000;
+
+/// One invalid value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// Field path, as used by `--set` (e.g. `uavs.r_safe`).
+    pub path: String,
+    /// What is wrong and what would be valid.
+    pub message: String,
+    /// (line, column) of the field in the file, when it is written there.
+    pub position: Option<(usize, usize)>,
+}
+
+impl Problem {
+    /// `file:line:col: path: message`.
+    pub fn display_in(&self, file: &Path) -> String {
+        match self.position {
+            Some((l, c)) => format!("{}:{l}:{c}: {}: {}", file.display(), self.path, self.message),
+            None => format!("{}: {}", self.path, self.message),
+        }
+    }
+}
+
+struct Checker(Vec<Problem>);
+
+impl Checker {
+    fn fail(&mut self, path: &str, message: String) {
+        self.0.push(Problem { path: path.into(), message, position: None });
+    }
+    fn finite(&mut self, path: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(path, format!("must be a finite number, got {v}"));
+            false
+        }
+    }
+    fn positive(&mut self, path: &str, v: f64) {
+        if self.finite(path, v) && v <= 0.0 {
+            self.fail(path, format!("must be > 0, got {v}"));
+        }
+    }
+    fn non_negative(&mut self, path: &str, v: f64) {
+        if self.finite(path, v) && v < 0.0 {
+            self.fail(path, format!("must be >= 0, got {v}"));
+        }
+    }
+    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, what: &str) {
+        if self.finite(path, v) && !(lo..=hi).contains(&v) {
+            self.fail(path, format!("must be in {what}, got {v}"));
+        }
+    }
+    fn count(&mut self, path: &str, v: u64, lo: u64, hi: u64) {
+        if !(lo..=hi).contains(&v) {
+            self.fail(path, format!("must be an integer in [{lo}, {hi}], got {v}"));
+        }
+    }
+    fn range(&mut self, path: &str, r: (f64, f64)) {
+        if self.finite(path, r.0) && self.finite(path, r.1) && !(0.0 < r.0 && r.0 <= r.1) {
+            self.fail(path, format!("must be (low, high) with 0 < low <= high, got {r:?}"));
+        }
+    }
+}
+
+/// Every problem of a scenario; empty when it is valid.
+pub fn validate(s: &Scenario) -> Vec<Problem> {
+    let mut c = Checker(Vec::new());
+    let (w, h) = (s.map.width as f64, s.map.height as f64);
+    c.count("map.width", s.map.width.into(), 8, 100_000);
+    c.count("map.height", s.map.height.into(), 8, 100_000);
+    let cells = u64::from(s.map.width) * u64::from(s.map.height);
+    if cells > MAX_CELLS {
+        c.fail("map.width", format!("map of {cells} cells is too large (at most {MAX_CELLS})"));
+    }
+    c.positive("map.cell_km", s.map.cell_km);
+    c.positive("map.step_s", s.map.step_s);
+    c.count("max_steps", s.max_steps.into(), 1, 10_000_000);
+    if crate::methods::find(&s.method).is_none() {
+        c.fail("method", format!("unknown method {:?}; valid: {}", s.method, crate::methods::names()));
+    }
+    let u = &s.uavs;
+    c.count("uavs.count", u.count.into(), 1, 4096);
+    c.positive("uavs.resource", u.resource);
+    c.within("uavs.phi_max", u.phi_max, f64::MIN_POSITIVE, PI, "(0, pi]");
+    c.positive("uavs.r_safe", u.r_safe);
+    c.positive("uavs.r_rep", u.r_rep);
+    if u.r_safe.is_finite() && u.r_rep.is_finite() && u.r_safe >= u.r_rep {
+        c.fail("uavs.r_rep", format!("must be > uavs.r_safe ({}), got {}", u.r_safe, u.r_rep));
+    }
+    c.non_negative("uavs.lambda_e", u.lambda_e);
+    if let Some(r) = u.e_reserve {
+        c.non_negative("uavs.e_reserve", r);
+    }
+    c.within("uavs.land_radius", u.land_radius, 1.0, f64::MAX, "[1, inf) (a cell's diagonal step)");
+    let se = &s.sensing;
+    c.within("sensing.r_uav", se.r_uav, 1.0, 1000.0, "[1, 1000]");
+    c.positive("sensing.r_atk", se.r_atk);
+    c.within("sensing.lambda_p", se.lambda_p, 0.0, 0.999, "[0, 0.999]");
+    let p = &s.pheromone;
+    c.positive("pheromone.min", p.min);
+    if c.finite("pheromone.max", p.max) && p.max <= p.min {
+        c.fail("pheromone.max", format!("must be > pheromone.min ({}), got {}", p.min, p.max));
+    }
+    c.non_negative("pheromone.rise", p.rise);
+    c.within("pheromone.lambda", p.lambda, 0.0, 0.999, "[0, 0.999]");
+    let d = &s.decision;
+    c.non_negative("decision.alpha", d.alpha);
+    c.non_negative("decision.beta", d.beta);
+    c.count("decision.lookahead", d.lookahead.into(), 1, 10_000);
+    let pr = &s.prior;
+    c.count("prior.n_scan", pr.n_scan.into(), 1, 1000);
+    c.positive("prior.tau_scan", pr.tau_scan);
+    c.within("prior.rho_mag", pr.rho_mag, 0.0, 0.99, "[0, 0.99]");
+    c.positive("prior.sigma_min", pr.sigma_min);
+    c.positive("prior.sigma_cross", pr.sigma_cross);
+    let airports = airport_points(s);
+    if airports.is_empty() {
+        c.fail("airports", "must list at least one airport".into());
+    }
+    for (i, a) in airports.iter().enumerate() {
+        if !(a.0.is_finite() && a.1.is_finite() && (0.0..=w).contains(&a.0) && (0.0..=h).contains(&a.1)) {
+            c.fail("airports", format!("airport {i} at {a:?} is outside the map [0, {w}] x [0, {h}]"));
+        }
+    }
+    match &s.world {
+        WorldSource::Generated(g) => {
+            c.count("world.targets", g.targets.into(), 0, 10_000);
+            c.count("world.obstacles", g.obstacles.into(), 0, 10_000);
+            c.range("world.target_radius", g.target_radius);
+            c.range("world.target_speed", g.target_speed);
+            c.range("world.obstacle_radius", g.obstacle_radius);
+            c.count("world.max_tries", g.max_tries.into(), 1, 1_000_000);
+            if 2.0 * g.target_radius.0 >= w.min(h) {
+                c.fail("world.target_radius", format!("orbits of radius {} cannot fit a {w} x {h} map", g.target_radius.0));
+            }
+        }
+        WorldSource::Explicit(e) => {
+            for (i, t) in e.targets.iter().enumerate() {
+                let path = format!("world.targets[{i}]");
+                c.positive(&format!("{path}.radius"), t.radius.0.min(t.radius.1));
+                c.positive(&format!("{path}.speed"), t.speed);
+                c.finite(&format!("{path}.phase"), t.phase);
+                let (cx, cy) = t.centre;
+                if c.finite(&format!("{path}.centre"), cx) && c.finite(&format!("{path}.centre"), cy)
+                    && (cx - t.radius.0 < 0.0 || cx + t.radius.0 > w || cy - t.radius.1 < 0.0 || cy + t.radius.1 > h)
+                {
+                    c.fail(&format!("{path}.centre"), format!("the orbit must lie inside the {w} x {h} map"));
+                }
+            }
+            for (i, o) in e.obstacles.iter().enumerate() {
+                let path = format!("world.obstacles[{i}]");
+                c.positive(&format!("{path}.radius"), o.radius);
+                c.finite(&format!("{path}.centre"), o.centre.0 + o.centre.1);
+                for (j, a) in airports.iter().enumerate() {
+                    let dist = ((a.0 - o.centre.0).powi(2) + (a.1 - o.centre.1).powi(2)).sqrt() - o.radius;
+                    if dist < u.r_safe {
+                        c.fail(&format!("{path}.centre"), format!("the obstacle covers airport {j} at {a:?} (it must stay at least r_safe = {} from it)", u.r_safe));
+                    }
+                }
+            }
+        }
+    }
+    c.0
+}
+
+/// The airports of a scenario as points (corners resolved against the map).
+pub fn airport_points(s: &Scenario) -> Vec<(f64, f64)> {
+    let (w, h) = (s.map.width as f64, s.map.height as f64);
+    match &s.airports {
+        Airports::Corners => vec![(0.5, 0.5), (w - 0.5, 0.5), (w - 0.5, h - 0.5), (0.5, h - 0.5)],
+        Airports::At(v) => v.clone(),
+    }
+}
+
+/// Find where a field path is written in RON text: each segment's `name:` in turn.
+pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+    let mut from = 0;
+    let mut found = None;
+    for seg in path.split('.') {
+        let name = seg.split('[').next().unwrap_or(seg);
+        let mut at = None;
+        let mut search = from;
+        while let Some(i) = text[search..].find(name) {
+            let i = search + i;
+            let before = text[..i].chars().next_back();
+            let after = text[i + name.len()..].trim_start();
+            let ident_before = before.is_some_and(|ch| ch.is_alphanumeric() || ch == '_');
+            if !ident_before && after.starts_with(':') {
+                at = Some(i);
+                break;
+            }
+            search = i + name.len();
+        }
+        match at {
+            Some(i) => {
+                from = i + name.len();
+                found = Some(i);
+            }
+            None if found.is_some() => continue,
+            None => return None,
+        }
+    }
+    let i = found?;
+    let line = text[..i].matches('\n').count() + 1;
+    let col = i - text[..i].rfind('\n').map_or(0, |n| n + 1) + 1;
+    Some((line, col))
+}

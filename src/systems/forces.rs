@@ -1,0 +1,70 @@
+//! Stage 3: the APF force of eq. (12) on every flying UAV (MODEL.md section 5).
+
+use crate::agents::{Steering, Target, Uav, UavId, UavMode};
+use crate::planning::forces::{ForceInput, total_force};
+use crate::planning::moves::{centre, move_length};
+use crate::plugin::Mission;
+use crate::scenario::{Params, ReturnPath};
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+/// The unit return attraction of a UAV at `cell`: down the geodesic field, or straight to the
+/// nearest airport.
+pub fn home_direction(mission: &Mission, p: &Params, cell: glam::IVec2) -> DVec2 {
+    let here = centre(cell);
+    let world = &mission.prepared.world;
+    if p.switches.return_path == ReturnPath::Geodesic {
+        if let Some(g) = &mission.prepared.geodesic {
+            if let Some(d) = g.descent(cell) {
+                return (d.as_dvec2() / move_length(d)).normalize_or_zero();
+            }
+        }
+    }
+    let nearest = world
+        .airports
+        .iter()
+        .copied()
+        .min_by(|a, b| a.distance(here).total_cmp(&b.distance(here)))
+        .unwrap_or(here);
+    (nearest - here).normalize_or_zero()
+}
+
+/// Compute F for every flying UAV.
+pub fn compute_forces(
+    mission: Res<Mission>,
+    p: Res<Params>,
+    mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
+    targets: Query<&Target>,
+) {
+    let flying: Vec<(u32, DVec2)> = uavs
+        .iter()
+        .sort::<&UavId>()
+        .filter(|(_, u, _)| u.mode.flying())
+        .map(|(id, u, _)| (id.0, centre(u.cell)))
+        .collect();
+    let free_targets: Vec<DVec2> = targets.iter().filter(|t| t.captured.is_none()).map(|t| t.pos).collect();
+    let world = &mission.prepared.world;
+    let mut others = Vec::with_capacity(flying.len());
+    for (id, uav, mut steer) in &mut uavs {
+        if !uav.mode.flying() {
+            steer.force = DVec2::ZERO;
+            continue;
+        }
+        others.clear();
+        others.extend(flying.iter().filter(|(j, _)| *j != id.0).map(|(_, q)| *q));
+        let returning = uav.mode == UavMode::Returning;
+        let input = ForceInput {
+            pos: centre(uav.cell),
+            r_safe: p.r_safe,
+            r_rep: p.r_rep,
+            r_atk: p.r_atk,
+            r_uav: p.r_uav,
+            obstacles: &world.obstacles,
+            others: &others,
+            targets: &free_targets,
+            edges: (p.switches.edge_repulsion && !returning).then(|| (f64::from(p.width), f64::from(p.height))),
+            home: returning.then(|| home_direction(&mission, &p, uav.cell)),
+        };
+        steer.force = total_force(&input);
+    }
+}

@@ -1,0 +1,80 @@
+//! Stage 7: landing, loss, the return rule S_e (eq. 2), take-off and the end of the mission
+//! (MODEL.md section 2).
+
+use crate::agents::{Target, Uav, UavId, UavMode};
+use crate::metrics::Recorder;
+use crate::planning::moves::centre;
+use crate::plugin::{Mission, MissionEnded, ReturnReason, UavLanded, UavLost, UavReturning};
+use crate::scenario::{Params, ReturnPath};
+use bevy_ecs::prelude::*;
+
+/// The distance home used by S_e: G at the cell, or straight to the nearest airport.
+pub fn distance_home(mission: &Mission, p: &Params, cell: glam::IVec2) -> f64 {
+    if p.switches.return_path == ReturnPath::Geodesic {
+        if let Some(g) = &mission.prepared.geodesic {
+            return g.at(cell);
+        }
+    }
+    let here = centre(cell);
+    mission.prepared.world.airports.iter().map(|a| a.distance(here)).fold(f64::INFINITY, f64::min)
+}
+
+/// Update every UAV's mode, then end the mission when no UAV is flying or waiting, or at
+/// max_steps.
+#[allow(clippy::too_many_arguments)]
+pub fn update_modes(
+    mut mission: ResMut<Mission>,
+    p: Res<Params>,
+    mut rec: ResMut<Recorder>,
+    mut uavs: Query<(&UavId, &mut Uav)>,
+    targets: Query<&Target>,
+    mut returning: MessageWriter<UavReturning>,
+    mut landed: MessageWriter<UavLanded>,
+    mut lost: MessageWriter<UavLost>,
+    mut ended: MessageWriter<MissionEnded>,
+) {
+    let k = mission.step;
+    let all_captured = targets.iter().all(|t| t.captured.is_some());
+    let airports = mission.prepared.world.airports.clone();
+    for (id, mut uav) in uavs.iter_mut().sort::<&UavId>() {
+        let here = centre(uav.cell);
+        match uav.mode {
+            UavMode::Returning => {
+                if let Some(a) = airports.iter().position(|a| a.distance(here) <= p.land_radius) {
+                    uav.mode = UavMode::Landed;
+                    rec.landings.push(Recorder::event(k, id.0, None, here));
+                    landed.write(UavLanded { uav: id.0, step: k, airport: a, resource: uav.resource });
+                    continue;
+                }
+            }
+            UavMode::Waiting if k + 1 >= uav.launch_step => uav.mode = UavMode::Searching,
+            _ => {}
+        }
+        if uav.mode.flying() && uav.resource <= 0.0 {
+            uav.mode = UavMode::Lost;
+            rec.lost.push(Recorder::event(k, id.0, None, here));
+            lost.write(UavLost { uav: id.0, step: k, pos: here });
+            continue;
+        }
+        if uav.mode == UavMode::Searching {
+            let threshold = p.lambda_e * distance_home(&mission, &p, uav.cell) + p.switches.e_reserve;
+            let reason = if all_captured {
+                Some(ReturnReason::AllCaptured)
+            } else if uav.resource <= threshold {
+                Some(ReturnReason::Resource)
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                uav.mode = UavMode::Returning;
+                returning.write(UavReturning { uav: id.0, step: k, reason, resource: uav.resource });
+            }
+        }
+    }
+    let done = uavs.iter().all(|(_, u)| matches!(u.mode, UavMode::Landed | UavMode::Lost));
+    if done || k >= p.max_steps {
+        let e = MissionEnded { step: k, timed_out: !done };
+        mission.ended = Some(e);
+        ended.write(e);
+    }
+}
