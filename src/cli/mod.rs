@@ -1,5 +1,6 @@
 //! Command-line parsing and the commands.
 
+mod batch;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,12 @@ pub struct Cli {
 enum Command {
     /// Run one mission and write summary.json, steps.csv, tracks.csv and world.json.
     Run(run::RunArgs),
+    /// Run N paired worlds for each method and compare them with the baseline.
+    Batch(batch::BatchArgs),
+    /// Run the batch for every combination of --vary values; writes sweep.csv.
+    Sweep(batch::SweepArgs),
+    /// Merge the directories of `batch --shard` runs into one batch.
+    Merge(batch::MergeArgs),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8).
@@ -64,10 +71,10 @@ pub fn main() -> i32 {
         Some(Command::Validate { scenario, sets }) => load(&scenario, &sets).map(|s| {
             println!("{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)", scenario.display(), s.name, s.method, s.uavs.count, s.map.width, s.map.height);
         }).map_err(|e| Failure::Input(e.to_string())),
-        None => {
-            eprintln!("the default paper batch is not built yet; try `swarmsearch run scenarios/paper.ron`");
-            Err(Failure::Input("no command".into()))
-        }
+        Some(Command::Batch(a)) => batch::batch(a),
+        Some(Command::Sweep(a)) => batch::sweep(a),
+        Some(Command::Merge(a)) => batch::merge(a),
+        None => batch::paper(),
     };
     match result {
         Ok(()) => 0,

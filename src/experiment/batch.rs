@@ -1,0 +1,230 @@
+//! The paired Monte Carlo batch: world i is generated from a seed derived from (seed, i) alone,
+//! and every method flies the same worlds with the same UAV streams.
+
+use crate::metrics::Recording;
+use crate::methods::PriorMethod;
+use crate::prepared::PreparedWorld;
+use crate::runner::{MissionOutput, RunSummary, run_mission};
+use crate::scenario::Scenario;
+use crate::seeds::world_seed;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// `--shard I/N`: this process runs worlds i with i mod N == I - 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// I, 1-based.
+    pub index: u32,
+    /// N.
+    pub count: u32,
+}
+
+impl Shard {
+    /// Parse `I/N` (1 <= I <= N).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (i, n) = s.split_once('/').ok_or_else(|| format!("shard {s:?}: expected I/N, e.g. 2/8"))?;
+        let index: u32 = i.trim().parse().map_err(|_| format!("shard {s:?}: I must be an integer"))?;
+        let count: u32 = n.trim().parse().map_err(|_| format!("shard {s:?}: N must be an integer"))?;
+        if count == 0 || index == 0 || index > count {
+            return Err(format!("shard {s:?}: need 1 <= I <= N"));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Whether world `i` belongs to this shard.
+    pub fn owns(&self, world: u32) -> bool {
+        world % self.count == self.index - 1
+    }
+}
+
+/// What to run.
+#[derive(Clone)]
+pub struct BatchSpec {
+    /// The scenario (its `seed` is ignored: worlds take theirs from `seed`).
+    pub scenario: Scenario,
+    /// Methods, in output order; the first is compared against `baseline`.
+    pub methods: Vec<&'static dyn PriorMethod>,
+    /// Number of worlds.
+    pub runs: u32,
+    /// Base seed.
+    pub seed: u64,
+    /// This process's share of the worlds.
+    pub shard: Option<Shard>,
+    /// Threads (one single-threaded App per task).
+    pub jobs: usize,
+    /// Keep the per-step series of every run.
+    pub steps: bool,
+    /// Keep the full record of world 0 (for `example/`).
+    pub example: bool,
+}
+
+/// One row of `runs.csv`: a world, a method, and the run's summary (without its wall time,
+/// which goes to `timings.csv` so that rows are identical whatever the machine's load).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// World index.
+    pub world: u32,
+    /// Method.
+    pub method: String,
+    /// The world's seed (`swarmsearch run --seed` with it reruns this world alone).
+    pub world_seed: u64,
+    /// Final step.
+    pub steps: u32,
+    /// Ended by max_steps.
+    pub timed_out: bool,
+    /// N_T.
+    pub targets: u32,
+    /// Captured.
+    pub captured: u32,
+    /// r_cov.
+    pub coverage: f64,
+    /// r_TPM.
+    pub tpm_search_rate: f64,
+    /// Smallest UAV-obstacle boundary distance.
+    pub min_obstacle_distance: f64,
+    /// Smallest UAV-UAV distance.
+    pub min_uav_distance: f64,
+    /// Steps with an incursion.
+    pub incursions: u32,
+    /// N_uav.
+    pub uavs: u32,
+    /// Landed.
+    pub landed: u32,
+    /// Lost.
+    pub lost: u32,
+    /// APF share.
+    pub apf_share: f64,
+    /// Roulette share.
+    pub roulette_share: f64,
+    /// Roulette-with-zero-weights share.
+    pub roulette_flat_share: f64,
+    /// Fallback share.
+    pub fallback_share: f64,
+    /// Share of UAV-steps on the map's outer ring.
+    pub edge_share: f64,
+}
+
+impl RunRow {
+    fn new(world: u32, s: &RunSummary) -> Self {
+        Self {
+            world,
+            method: s.method.clone(),
+            world_seed: s.seed,
+            steps: s.steps,
+            timed_out: s.timed_out,
+            targets: s.targets,
+            captured: s.captured,
+            coverage: s.coverage,
+            tpm_search_rate: s.tpm_search_rate,
+            min_obstacle_distance: s.min_obstacle_distance,
+            min_uav_distance: s.min_uav_distance,
+            incursions: s.incursions,
+            uavs: s.uavs,
+            landed: s.landed,
+            lost: s.lost,
+            apf_share: s.apf_share,
+            roulette_share: s.roulette_share,
+            roulette_flat_share: s.roulette_flat_share,
+            fallback_share: s.fallback_share,
+            edge_share: s.edge_share,
+        }
+    }
+
+    /// A metric by name (the names of [`crate::experiment::aggregate::METRICS`]).
+    pub fn metric(&self, name: &str) -> f64 {
+        match name {
+            "captured" => f64::from(self.captured),
+            "coverage" => self.coverage,
+            "tpm_search_rate" => self.tpm_search_rate,
+            "steps" => f64::from(self.steps),
+            "min_obstacle_distance" => self.min_obstacle_distance,
+            "incursions" => f64::from(self.incursions),
+            "landed" => f64::from(self.landed),
+            "lost" => f64::from(self.lost),
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// One finished run with what the outputs need beyond its row.
+pub struct RunResult {
+    /// The row.
+    pub row: RunRow,
+    /// Wall time, ms.
+    pub wall_ms: f64,
+    /// The full output, when kept (world 0 for `example/`, or every run with `steps`).
+    pub output: Option<MissionOutput>,
+    /// The prepared world, for world 0's example.
+    pub prepared: Option<Arc<PreparedWorld>>,
+}
+
+/// A batch could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    /// World generation failed.
+    #[error("world {world} (seed {seed}): {source}")]
+    Generate {
+        /// World index.
+        world: u32,
+        /// Its seed.
+        seed: u64,
+        /// Why.
+        source: crate::world::GenerateError,
+    },
+    /// Thread pool.
+    #[error("cannot start {0} worker threads")]
+    Pool(usize),
+}
+
+/// Receives completed runs (in completion order) for progress display.
+pub trait Progress: Sync {
+    /// A run finished.
+    fn done(&self, row: &RunRow);
+}
+
+impl Progress for () {
+    fn done(&self, _: &RunRow) {}
+}
+
+/// Run the batch (this shard's worlds) in parallel; results sorted by (world, method order).
+pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunResult>, BatchError> {
+    let worlds: Vec<u32> = (0..spec.runs).filter(|w| spec.shard.is_none_or(|s| s.owns(*w))).collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.jobs.max(1))
+        .build()
+        .map_err(|_| BatchError::Pool(spec.jobs))?;
+    let per_world: Vec<Result<Vec<RunResult>, BatchError>> = pool.install(|| {
+        worlds
+            .par_iter()
+            .map(|&w| {
+                let seed = world_seed(spec.seed, u64::from(w));
+                let prepared = PreparedWorld::new(&spec.scenario, seed)
+                    .map_err(|source| BatchError::Generate { world: w, seed, source })?;
+                let keep = spec.steps || (spec.example && w == 0);
+                let recording = Recording { steps: keep, tracks: spec.example && w == 0 };
+                let results = spec
+                    .methods
+                    .iter()
+                    .map(|m| {
+                        let out = run_mission(&prepared, *m, recording);
+                        let row = RunRow::new(w, &out.summary);
+                        progress.done(&row);
+                        RunResult {
+                            row,
+                            wall_ms: out.summary.wall_ms,
+                            output: keep.then_some(out),
+                            prepared: (spec.example && w == 0).then(|| prepared.clone()),
+                        }
+                    })
+                    .collect();
+                Ok(results)
+            })
+            .collect()
+    });
+    let mut all = Vec::new();
+    for r in per_world {
+        all.extend(r?);
+    }
+    Ok(all)
+}
