@@ -18,6 +18,7 @@ pub mod output;
 pub mod planning;
 pub mod plugin;
 pub mod prepared;
+pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod seeds;

@@ -48,6 +48,9 @@ pub struct BatchArgs {
     /// Replace an existing output directory.
     #[arg(long)]
     pub force: bool,
+    /// Do not draw the figures and report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Arguments of `sweep`.
@@ -191,7 +194,11 @@ pub fn batch(a: BatchArgs) -> Result<(), Failure> {
     if let (None, Some(s)) = (&a.out, spec.shard) {
         dir = PathBuf::from(format!("{}-shard{}of{}", dir.display(), s.index, s.count));
     }
-    run_and_write(&spec, &manifest, &dir, a.force)
+    run_and_write(&spec, &manifest, &dir, a.force)?;
+    if !a.no_report {
+        super::report(&dir)?;
+    }
+    Ok(())
 }
 
 fn run_and_write(spec: &BatchSpec, manifest: &Manifest, dir: &Path, force: bool) -> Result<(), Failure> {
@@ -222,11 +229,13 @@ pub fn paper() -> Result<(), Failure> {
         out: Some(PathBuf::from("results/paper")),
         steps: false,
         force: true,
+        no_report: false,
     };
     let (mut spec, manifest) = spec(&a)?;
     spec.shard = None;
     println!("swarmsearch: the paper's comparison (scenarios/paper.ron, 30 worlds, mtpm vs tpm)");
-    run_and_write(&spec, &manifest, Path::new("results/paper"), true)
+    run_and_write(&spec, &manifest, Path::new("results/paper"), true)?;
+    super::report(Path::new("results/paper"))
 }
 
 /// `sweep`.

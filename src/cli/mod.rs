@@ -30,6 +30,11 @@ enum Command {
     Sweep(batch::SweepArgs),
     /// Merge the directories of `batch --shard` runs into one batch.
     Merge(batch::MergeArgs),
+    /// Draw the figures and the self-contained report.html of a run or batch directory.
+    Report {
+        /// A directory written by `run`, `batch` or `merge`.
+        dir: PathBuf,
+    },
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8).
@@ -71,6 +76,7 @@ pub fn main() -> i32 {
         Some(Command::Validate { scenario, sets }) => load(&scenario, &sets).map(|s| {
             println!("{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)", scenario.display(), s.name, s.method, s.uavs.count, s.map.width, s.map.height);
         }).map_err(|e| Failure::Input(e.to_string())),
+        Some(Command::Report { dir }) => report(&dir),
         Some(Command::Batch(a)) => batch::batch(a),
         Some(Command::Sweep(a)) => batch::sweep(a),
         Some(Command::Merge(a)) => batch::merge(a),
@@ -87,6 +93,14 @@ pub fn main() -> i32 {
             1
         }
     }
+}
+
+/// `report DIR`: figures and report.html.
+pub fn report(dir: &Path) -> Result<(), Failure> {
+    let start = std::time::Instant::now();
+    let r = swarmsearch::report::write_report(dir).map_err(|e| Failure::Input(e.to_string()))?;
+    println!("wrote {} ({} figures, {:.1} s)", r.html.display(), r.figures.len(), start.elapsed().as_secs_f64());
+    Ok(())
 }
 
 /// Why a command failed.

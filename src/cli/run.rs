@@ -24,6 +24,9 @@ pub struct RunArgs {
     /// Override a field: PATH=VALUE (repeatable), e.g. uavs.count=8.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     sets: Vec<String>,
+    /// Do not draw the figures and report.html.
+    #[arg(long)]
+    no_report: bool,
 }
 
 /// Run one mission and write its directory.
@@ -43,7 +46,10 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         PathBuf::from("results").join(format!("{}-{}-{}", scenario.name, method.name(), scenario.seed))
     });
     write_run_dir(&dir, &prepared, &out)?;
-    write_prior(&dir, method.name(), &prepared.prior(method))?;
+    // Every method's initial map on this world, for the side-by-side figure.
+    for m in swarmsearch::methods::METHODS {
+        write_prior(&dir, m.name(), &prepared.prior(*m))?;
+    }
     let s = &out.summary;
     println!(
         "{} {} seed {}: k = {}{}, captured {}/{}, coverage {:.1}%, r_TPM {:.1}%, landed {}/{}, lost {}, \
@@ -68,5 +74,8 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         s.wall_ms
     );
     println!("wrote {}", dir.display());
+    if !a.no_report {
+        super::report(&dir)?;
+    }
     Ok(())
 }

@@ -16,8 +16,23 @@ use glam::DVec2;
 const NORM_CUTOFF: f64 = 60.0;
 /// Observation terms this far below a cell's largest term are left out of its log-sum-exp.
 const LSE_CUTOFF: f64 = 40.0;
-/// ln P below which a cell's share of the sum behind r_TPM is not computed (P < 2e-35).
-const NEGLIGIBLE_LOG_P: f32 = -80.0;
+/// A cell whose P is below e^-46 (1e-20) of the total is left out of the running sum behind r_TPM:
+/// over a whole mission (8,000 UAV-steps of 7,850 cells) that changes r_TPM by under 1e-12.
+const NEGLIGIBLE_SHARE: f64 = 46.0;
+
+/// e^x for x <= 0, to about 2e-7 relative error, in plain IEEE arithmetic (so the same on every
+/// machine): 2^(x log2 e) split into an integer power, set in the exponent bits, and a degree-5
+/// polynomial on [-0.5, 0.5]. Used only for the running sum behind r_TPM, never for decisions.
+#[inline]
+pub fn exp_approx(x: f32) -> f32 {
+    let y = (x * std::f32::consts::LOG2_E).max(-126.0);
+    let n = y.round_ties_even();
+    let f = y - n;
+    // 2^f = e^(f ln 2), Taylor to degree 5 (|f ln 2| <= 0.35: error < 2e-7).
+    let t = f * std::f32::consts::LN_2;
+    let p = 1.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0)))));
+    f32::from_bits(((n as i32 + 127) as u32) << 23) * p
+}
 
 /// The prior observations of eq. (3): target i seen `n_scan` times `tau_scan` apart, the last at
 /// t = 0 (MODEL.md section 4).
@@ -141,13 +156,16 @@ pub struct ProbabilityMap {
     pub sum: f64,
     /// Sum of P at k = 0.
     pub sum0: f64,
+    /// ln P below which a cell is left out of the running sum.
+    negligible: f32,
 }
 
 impl ProbabilityMap {
     /// Start a mission from an initial log map.
     pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
         let sum0: f64 = log_p.iter().map(|&l| libm::exp(f64::from(l))).sum();
-        Self { width, height, log_p, sum: sum0, sum0 }
+        let negligible = if sum0 > 0.0 { (libm::log(sum0) - NEGLIGIBLE_SHARE) as f32 } else { f32::INFINITY };
+        Self { width, height, log_p, sum: sum0, sum0, negligible }
     }
 
     /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
@@ -156,9 +174,8 @@ impl ProbabilityMap {
         let cells = &mut self.log_p[start..start + log_f.len()];
         let mut lost = 0.0f64;
         for ((l, lf), r) in cells.iter_mut().zip(log_f).zip(removed) {
-            // Below e^-80 a cell's P is < 2e-35: nothing an f64 sum of order 1 can register.
-            if *l > NEGLIGIBLE_LOG_P {
-                lost += f64::from(libm::expf(*l) * r);
+            if *l > self.negligible {
+                lost += f64::from(exp_approx(*l) * r);
             }
             *l += lf;
         }

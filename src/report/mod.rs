@@ -1,0 +1,53 @@
+//! Figures and the self-contained HTML report of a run or batch directory.
+//!
+//! [`write_report`] reads what the simulator wrote (see [`load`]), draws the paper's figures
+//! into `DIR/figures/` and writes `DIR/report.html`, one file with everything inline.
+
+pub mod batch_fig;
+pub mod curves;
+pub mod error;
+pub mod figures;
+pub mod heatmap;
+pub mod html;
+pub mod load;
+pub mod mapchart;
+pub mod output;
+pub mod palette;
+pub mod paths_fig;
+pub mod prior_fig;
+pub mod replay;
+pub mod synthetic;
+pub mod world_fig;
+
+use std::path::{Path, PathBuf};
+
+pub use error::ReportError;
+
+/// What [`write_report`] wrote.
+#[derive(Debug, Clone)]
+pub struct ReportSummary {
+    /// Every figure file written (PNG, SVG, GIF), under `DIR/figures/`.
+    pub figures: Vec<PathBuf>,
+    /// The HTML report, `DIR/report.html`.
+    pub html: PathBuf,
+}
+
+/// Writes the figures and `report.html` of a run or batch directory.
+///
+/// The kind of `dir` is taken from `summary.json` (`"kind": "run"` or `"batch"`). Every file is
+/// written under a temporary name and renamed into place. A directory with missing inputs
+/// gives [`ReportError::Missing`] naming them.
+pub fn write_report(dir: &Path) -> Result<ReportSummary, ReportError> {
+    palette::ensure_font();
+    let input = load::load(dir)?;
+    let fig_dir = dir.join("figures");
+    std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
+    let figs = figures::render_all(&input, &fig_dir)?;
+    let page = html::page(&input, &figs);
+    let html = dir.join("report.html");
+    output::write_atomic(&html, page.as_bytes())?;
+    Ok(ReportSummary {
+        figures: figs.iter().flat_map(|f| f.files.iter().cloned()).collect(),
+        html,
+    })
+}

@@ -1,0 +1,102 @@
+//! Pixel buffers, PNG encoding, SVG wrappers and atomic file writes.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use base64::Engine;
+use plotters::prelude::BitMapBackend;
+
+use super::ReportError;
+
+/// An RGB8 pixel buffer that plotters can draw on and that can be edited pixel by pixel.
+pub struct Canvas {
+    /// Width (px).
+    pub w: u32,
+    /// Height (px).
+    pub h: u32,
+    /// RGB bytes, row-major from the top-left.
+    pub buf: Vec<u8>,
+}
+
+impl Canvas {
+    /// A white canvas.
+    pub fn new(w: u32, h: u32) -> Self {
+        Self {
+            w,
+            h,
+            buf: vec![255; (w * h * 3) as usize],
+        }
+    }
+
+    /// A plotters backend drawing into this canvas (keeps the current pixels).
+    pub fn backend(&mut self) -> BitMapBackend<'_> {
+        BitMapBackend::with_buffer(&mut self.buf, (self.w, self.h))
+    }
+
+    /// Sets one pixel (ignored outside the canvas).
+    pub fn put(&mut self, x: i32, y: i32, c: [u8; 3]) {
+        if x >= 0 && y >= 0 && (x as u32) < self.w && (y as u32) < self.h {
+            let i = ((y as u32 * self.w + x as u32) * 3) as usize;
+            self.buf[i..i + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// Copies a `w` x `h` block of pixels with its top-left at (`x0`, `y0`).
+    pub fn blit(&mut self, x0: i32, y0: i32, w: usize, pixels: &[[u8; 3]]) {
+        for (i, p) in pixels.iter().enumerate() {
+            self.put(x0 + (i % w) as i32, y0 + (i / w) as i32, *p);
+        }
+    }
+
+    /// Encodes the canvas as PNG.
+    pub fn to_png(&self) -> Result<Vec<u8>, String> {
+        encode_png(self.w, self.h, &self.buf)
+    }
+}
+
+/// Encodes RGB8 pixels as PNG.
+pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Base64 (standard alphabet) of `bytes`.
+pub fn b64(bytes: &[u8]) -> String {
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
+/// An SVG document that shows `png` (a `w` x `h` image) as an embedded base64 `<image>`.
+pub fn svg_embedding_png(w: u32, h: u32, png: &[u8], title: &str) -> String {
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\
+<title>{}</title><image width=\"{w}\" height=\"{h}\" href=\"data:image/png;base64,{}\"/></svg>\n",
+        super::html::escape(title),
+        b64(png)
+    )
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename,
+/// so a reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp: PathBuf = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        ReportError::io(path, e)
+    })
+}

@@ -1,0 +1,159 @@
+//! Figure 4: UAV tracks over the world with the searched footprint, captures and landings.
+
+use plotters::prelude::*;
+
+use super::error::OrRender;
+use super::load::RunData;
+use super::mapchart::{self, Mark};
+use super::output::Canvas;
+use super::palette;
+
+/// Size of one panel (px).
+pub const PANEL: (u32, u32) = (640, 680);
+/// Width of the legend column (px).
+pub const LEGEND_W: u32 = 210;
+
+/// Size of the paths figure for `n` panels.
+pub fn size(n: usize) -> (u32, u32) {
+    (PANEL.0 * n as u32 + LEGEND_W, PANEL.1)
+}
+
+/// Renders one panel per run (all on the same world) into a canvas.
+pub fn render(runs: &[&RunData]) -> Result<Canvas, String> {
+    let (w, h) = size(runs.len());
+    let mut canvas = Canvas::new(w, h);
+    let uavs = runs.iter().map(|r| r.tracks.len()).max().unwrap_or(0);
+    let mut rects = Vec::new();
+    {
+        let root = canvas.backend().into_drawing_area();
+        root.fill(&WHITE).rd()?;
+        for (i, run) in runs.iter().enumerate() {
+            let area = root.clone().shrink((PANEL.0 * i as u32, 0), PANEL);
+            let title = format!(
+                "{}: UAV paths, k = 0..{}",
+                run.method.to_uppercase(),
+                run.steps.len()
+            );
+            let sq = mapchart::square_area(&area, &run.world, &title)?;
+            rects.push(mapchart::plot_rect(&mapchart::map_chart(&sq, &run.world)?));
+        }
+        let legend = root
+            .clone()
+            .shrink((PANEL.0 * runs.len() as u32, 0), (LEGEND_W, h));
+        let mut entries: Vec<(Mark, String)> = (0..uavs)
+            .map(|u| (Mark::Line(palette::category(u)), format!("UAV {u}")))
+            .collect();
+        entries.extend([
+            (
+                Mark::Patch(palette::FOOTPRINT),
+                "searched (within R_uav)".into(),
+            ),
+            (Mark::Patch(palette::OBSTACLE), "obstacle".into()),
+            (Mark::Cross(BLACK), "capture".into()),
+            (Mark::Square(WHITE), "landing".into()),
+            (Mark::Dot(BLACK), "UAV lost".into()),
+            (Mark::Triangle(BLACK), "airport".into()),
+        ]);
+        mapchart::draw_legend(
+            &legend,
+            &entries,
+            (h / 2) as i32 - 12 * entries.len() as i32,
+        )?;
+        root.present().rd()?;
+    }
+    for (run, &rect) in runs.iter().zip(&rects) {
+        footprint(&mut canvas, run, rect);
+    }
+    let root = canvas.backend().into_drawing_area();
+    for (run, &rect) in runs.iter().zip(&rects) {
+        let area = mapchart::sub_area(&root, rect);
+        let mut chart = mapchart::overlay_chart(&area, &run.world)?;
+        mapchart::draw_obstacles(&mut chart, &run.world.obstacles)?;
+        for (u, track) in run.tracks.iter().enumerate() {
+            let style = palette::category(u).stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(
+                    dedup(track.iter().map(|t| (t.x, t.y))),
+                    style,
+                ))
+                .rd()?;
+        }
+        mapchart::draw_airports(&mut chart, &run.world)?;
+        let w = &run.world;
+        chart
+            .draw_series(
+                w.captures
+                    .iter()
+                    .map(|e| Cross::new((e.x, e.y), 6, BLACK.stroke_width(3))),
+            )
+            .rd()?;
+        chart
+            .draw_series(w.landings.iter().map(|e| {
+                EmptyElement::at((e.x, e.y))
+                    + Rectangle::new([(-5, -5), (5, 5)], WHITE.filled())
+                    + Rectangle::new([(-5, -5), (5, 5)], BLACK.stroke_width(1))
+            }))
+            .rd()?;
+        chart
+            .draw_series(
+                w.lost
+                    .iter()
+                    .map(|e| Circle::new((e.x, e.y), 6, BLACK.filled())),
+            )
+            .rd()?;
+        area.present().rd()?;
+    }
+    drop(root);
+    Ok(canvas)
+}
+
+/// Shades every pixel within R_uav of a point where a UAV was flying.
+fn footprint(canvas: &mut Canvas, run: &RunData, rect: (i32, i32, usize, usize)) {
+    let (x0, y0, pw, ph) = rect;
+    let sx = pw as f64 / run.world.width as f64;
+    let sy = ph as f64 / run.world.height as f64;
+    let r = run.world.r_uav * sx;
+    let ri = r.ceil() as i32;
+    let mut mask = vec![false; pw * ph];
+    for track in &run.tracks {
+        let mut last = (i32::MIN, i32::MIN);
+        for t in track.iter().filter(|t| t.mode.flying()) {
+            let cx = (t.x * sx).round() as i32;
+            let cy = ph as i32 - 1 - (t.y * sy).round() as i32;
+            if (cx, cy) == last {
+                continue;
+            }
+            last = (cx, cy);
+            for dy in -ri..=ri {
+                let y = cy + dy;
+                if y < 0 || y >= ph as i32 {
+                    continue;
+                }
+                let half = ((r * r - (dy * dy) as f64).max(0.0)).sqrt() as i32;
+                let (a, b) = ((cx - half).max(0), (cx + half).min(pw as i32 - 1));
+                for x in a..=b {
+                    mask[y as usize * pw + x as usize] = true;
+                }
+            }
+        }
+    }
+    let c = [
+        palette::FOOTPRINT.0,
+        palette::FOOTPRINT.1,
+        palette::FOOTPRINT.2,
+    ];
+    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+        canvas.put(x0 + (i % pw) as i32, y0 + (i / pw) as i32, c);
+    }
+}
+
+/// Drops consecutive repeated points (zero-length segments break wide lines in plotters).
+fn dedup(points: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for p in points {
+        if out.last() != Some(&p) {
+            out.push(p);
+        }
+    }
+    out
+}
