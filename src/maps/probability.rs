@@ -20,13 +20,15 @@ const LSE_CUTOFF: f64 = 40.0;
 /// over a whole mission (8,000 UAV-steps of 7,850 cells) that changes r_TPM by under 1e-12.
 const NEGLIGIBLE_SHARE: f64 = 46.0;
 
-/// e^x for x <= 0, to about 2e-7 relative error, in plain IEEE arithmetic (so the same on every
+/// e^x for -69 <= x <= 0 (clamped to e^-69 below), to about 2e-7 relative error, in plain IEEE arithmetic (so the same on every
 /// machine): 2^(x log2 e) split into an integer power, set in the exponent bits, and a degree-5
 /// polynomial on [-0.5, 0.5]. Used only for the running sum behind r_TPM, never for decisions.
 #[inline]
 pub fn exp_approx(x: f32) -> f32 {
-    let y = (x * std::f32::consts::LOG2_E).max(-126.0);
-    let n = y.round_ties_even();
+    let y = (x * std::f32::consts::LOG2_E).max(-100.0); // no subnormals
+    // Round to nearest (ties to even) by the 1.5 * 2^23 trick: exact for |y| < 2^22, inlined.
+    const ROUND: f32 = 12_582_912.0;
+    let n = (y + ROUND) - ROUND;
     let f = y - n;
     // 2^f = e^(f ln 2), Taylor to degree 5 (|f ln 2| <= 0.35: error < 2e-7).
     let t = f * std::f32::consts::LN_2;
@@ -172,9 +174,11 @@ impl ProbabilityMap {
     #[inline]
     pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
         let cells = &mut self.log_p[start..start + log_f.len()];
+        let neg = self.negligible;
         let mut lost = 0.0f64;
+        // Most cells of a disc are far below the negligible share: the branch skips their exp.
         for ((l, lf), r) in cells.iter_mut().zip(log_f).zip(removed) {
-            if *l > self.negligible {
+            if *l > neg {
                 lost += f64::from(exp_approx(*l) * r);
             }
             *l += lf;

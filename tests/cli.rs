@@ -1,0 +1,290 @@
+//! The command line: outputs of `run`, exit codes and messages for bad input, `validate`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn manifest(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn bin(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_swarmsearch"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn small() -> String {
+    manifest("scenarios/small.ron")
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn run_writes_summary_steps_and_tracks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = bin(&["run", &small(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    for field in [
+        "method",
+        "seed",
+        "steps",
+        "timed_out",
+        "targets",
+        "captured",
+        "coverage",
+        "tpm_search_rate",
+        "min_obstacle_distance",
+        "min_uav_distance",
+        "incursions",
+        "uavs",
+        "landed",
+        "lost",
+        "apf_share",
+        "roulette_share",
+        "fallback_share",
+        "wall_ms",
+        "scenario",
+    ] {
+        assert!(summary.get(field).is_some(), "summary.json lacks {field}");
+    }
+    assert_eq!(summary["method"], "mtpm");
+    assert_eq!(summary["seed"], 1);
+    assert_eq!(summary["targets"], 3);
+    assert_eq!(summary["uavs"], 4);
+    assert_eq!(summary["timed_out"], false);
+    assert_eq!(summary["scenario"]["name"], "small");
+    assert_eq!(summary["scenario"]["map"]["width"], 200);
+    let shares = ["apf_share", "roulette_share", "fallback_share"]
+        .iter()
+        .map(|f| summary[f].as_f64().unwrap())
+        .sum::<f64>();
+    assert!(
+        (shares - 1.0).abs() < 1e-9,
+        "decision shares sum to {shares}"
+    );
+    assert_eq!(
+        summary["landed"].as_u64().unwrap() + summary["lost"].as_u64().unwrap(),
+        4,
+        "every UAV landed or lost"
+    );
+    let steps = summary["steps"].as_u64().unwrap();
+    assert!(steps > 0);
+
+    // steps.csv: the header, then one row per step k = 1..=steps; its last row is the summary.
+    let text = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("k,coverage,tpm_search_rate,captured,min_obstacle_distance,min_uav_distance,flying")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len() as u64, steps);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 7);
+        assert_eq!(r[0].parse::<u64>().unwrap(), i as u64 + 1);
+    }
+    let last = rows.last().unwrap();
+    assert_eq!(
+        last[1].parse::<f64>().unwrap(),
+        summary["coverage"].as_f64().unwrap()
+    );
+    assert_eq!(
+        last[2].parse::<f64>().unwrap(),
+        summary["tpm_search_rate"].as_f64().unwrap()
+    );
+    assert_eq!(
+        last[3].parse::<u64>().unwrap(),
+        summary["captured"].as_u64().unwrap()
+    );
+    assert_eq!(last[6], "0", "nobody flies after the end");
+    // Coverage never falls along the file.
+    let cov: Vec<f64> = rows.iter().map(|r| r[1].parse().unwrap()).collect();
+    assert!(cov.windows(2).all(|w| w[1] >= w[0]));
+
+    // tracks.csv: the header, then 4 UAVs at k = 0 and at every step.
+    let text = std::fs::read_to_string(out.join("tracks.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("k,uav,x,y,mode"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len() as u64, 4 * (steps + 1));
+    // k = 0: the four corner airports' cells, searching.
+    let first: Vec<(&str, &str, &str)> = rows[..4].iter().map(|r| (r[2], r[3], r[4])).collect();
+    assert_eq!(
+        first,
+        vec![
+            ("0.5", "0.5", "searching"),
+            ("199.5", "0.5", "searching"),
+            ("199.5", "199.5", "searching"),
+            ("0.5", "199.5", "searching"),
+        ]
+    );
+    for (j, r) in rows.iter().enumerate() {
+        assert_eq!(r[0].parse::<u64>().unwrap(), j as u64 / 4);
+        assert_eq!(r[1].parse::<u64>().unwrap(), j as u64 % 4);
+        assert!(["searching", "returning", "landed", "lost", "waiting"].contains(&r[4]));
+    }
+    assert!(out.join("world.json").exists());
+}
+
+#[test]
+fn syntax_error_names_file_line_and_column() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Missing comma after `seed: 1`: the error is at `map`, line 4, column 5.
+    let f = write(
+        tmp.path(),
+        "broken.ron",
+        "Scenario(\n    name: \"x\",\n    seed: 1\n    map: (width: 50, height: 50),\n)\n",
+    );
+    for cmd in ["run", "validate"] {
+        let o = bin(&[cmd, &f]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        let e = stderr(&o);
+        assert!(e.contains("broken.ron:4:5"), "{cmd}: {e}");
+    }
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = write(
+        tmp.path(),
+        "unknown.ron",
+        "Scenario(\n    uavs: (count: 4, speeed: 1.0),\n)\n",
+    );
+    let o = bin(&["validate", &f]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("speeed"), "{e}");
+    assert!(e.contains("unknown.ron:2:22"), "{e}");
+    // The valid fields are listed.
+    assert!(e.contains("r_safe"), "{e}");
+}
+
+#[test]
+fn invalid_value_names_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = write(
+        tmp.path(),
+        "invalid.ron",
+        "Scenario(\n    map: (width: 50, height: 50),\n    uavs: (r_safe: 20.0, r_rep: 10.0),\n)\n",
+    );
+    for cmd in ["run", "validate"] {
+        let o = bin(&[cmd, &f]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        let e = stderr(&o);
+        assert!(e.contains("uavs.r_rep"), "{cmd}: {e}");
+        assert!(e.contains("invalid.ron"), "{cmd}: {e}");
+        // Located at `r_rep:` on line 3, column 26.
+        assert!(e.contains("invalid.ron:3:26"), "{cmd}: {e}");
+    }
+    // The same through --set.
+    let o = bin(&["validate", &small(), "--set", "uavs.r_safe=20"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("uavs.r_rep"), "{}", stderr(&o));
+}
+
+#[test]
+fn bad_set_arguments_exit_2() {
+    let o = bin(&["run", &small(), "--set", "uavs.count=abc"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("uavs.count") && e.contains("abc"), "{e}");
+
+    let o = bin(&["run", &small(), "--set", "nosuch.field=1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("nosuch"), "{e}");
+    assert!(
+        e.contains("uavs") && e.contains("map"),
+        "valid fields listed: {e}"
+    );
+
+    let o = bin(&["run", &small(), "--set", "uavs.count"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("PATH=VALUE"), "{}", stderr(&o));
+}
+
+#[test]
+fn validate_accepts_every_shipped_scenario() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(manifest("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let o = bin(&["validate", path.to_str().unwrap()]);
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{}: {}",
+                path.display(),
+                stderr(&o)
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "found {n} scenarios");
+}
+
+#[test]
+fn missing_file_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = tmp.path().join("nope.ron");
+    let f = f.to_str().unwrap();
+    for cmd in ["run", "validate"] {
+        let o = bin(&[cmd, f]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert!(stderr(&o).contains("nope.ron"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn unknown_method_lists_valid_ones() {
+    let o = bin(&["run", &small(), "--method", "nosuch"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("nosuch"), "{e}");
+    for m in ["mtpm", "tpm", "mtpm_axis"] {
+        assert!(e.contains(m), "{m} not listed: {e}");
+    }
+}
+
+#[test]
+fn literal_profile_runs_on_a_small_paper_world() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("lit");
+    let paper = manifest("scenarios/paper.ron");
+    let o = bin(&[
+        "run",
+        paper.to_str().unwrap(),
+        "--set",
+        "profile=literal",
+        "--set",
+        "map.width=300",
+        "--set",
+        "map.height=300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scenario"]["profile"], "literal");
+    assert_eq!(summary["switches"]["return_path"], "straight");
+    assert_eq!(summary["switches"]["hard_constraints"], false);
+    assert_eq!(summary["switches"]["e_reserve"], 0.0);
+}

@@ -1,0 +1,136 @@
+//! Same seed, same bytes; different seed, different run; threads do not change results.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use swarmsearch::metrics::Recording;
+use swarmsearch::prepared::PreparedWorld;
+use swarmsearch::runner::{MissionOutput, run_mission};
+use swarmsearch::scenario::load_scenario;
+
+fn manifest(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn run_bin(args: &[&str], out: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_swarmsearch"))
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn read(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+#[test]
+fn same_seed_gives_identical_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let small = manifest("scenarios/small.ron");
+    let small = small.to_str().unwrap();
+    run_bin(&[small, "--seed", "11"], &a);
+    run_bin(&[small, "--seed", "11"], &b);
+    for f in ["steps.csv", "tracks.csv", "world.json", "priors/mtpm.f32"] {
+        let (x, y) = (read(&a, f), read(&b, f));
+        assert!(!x.is_empty(), "{f} is empty");
+        assert!(x == y, "{f} differs between two runs with the same seed");
+    }
+    // summary.json differs only in wall_ms.
+    let strip = |d: &Path| {
+        let mut v: serde_json::Value = serde_json::from_slice(&read(d, "summary.json")).unwrap();
+        assert!(v["wall_ms"].as_f64().unwrap() >= 0.0);
+        v["wall_ms"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
+    assert_eq!(strip(&a)["seed"], 11);
+}
+
+#[test]
+fn different_seed_gives_a_different_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let paper = manifest("scenarios/paper.ron");
+    let paper = paper.to_str().unwrap();
+    let common = [
+        "--set",
+        "map.width=300",
+        "--set",
+        "map.height=300",
+        "--set",
+        "uavs.resource=600",
+    ];
+    let mut args_a = vec![paper, "--seed", "1"];
+    args_a.extend(common);
+    let mut args_b = vec![paper, "--seed", "2"];
+    args_b.extend(common);
+    run_bin(&args_a, &a);
+    run_bin(&args_b, &b);
+    assert_ne!(
+        read(&a, "world.json"),
+        read(&b, "world.json"),
+        "different seeds drew the same world"
+    );
+    assert_ne!(read(&a, "steps.csv"), read(&b, "steps.csv"));
+    assert_ne!(read(&a, "tracks.csv"), read(&b, "tracks.csv"));
+    // Both runs kept the overrides.
+    for d in [&a, &b] {
+        let v: serde_json::Value = serde_json::from_slice(&read(d, "summary.json")).unwrap();
+        assert_eq!(v["scenario"]["map"]["width"], 300);
+        assert_eq!(v["scenario"]["uavs"]["resource"], 600.0);
+    }
+}
+
+fn comparable(mut o: MissionOutput) -> MissionOutput {
+    o.summary.wall_ms = 0.0;
+    o
+}
+
+#[test]
+fn library_runs_in_two_threads_agree() {
+    let s = load_scenario(&manifest("scenarios/small.ron")).unwrap();
+    let shared = PreparedWorld::new(&s, 21).unwrap();
+    let (x, y, z) = std::thread::scope(|sc| {
+        let h1 =
+            sc.spawn(|| run_mission(&shared, &swarmsearch::methods::Mtpm, Recording::default()));
+        let h2 =
+            sc.spawn(|| run_mission(&shared, &swarmsearch::methods::Mtpm, Recording::default()));
+        // A third on its own freshly prepared copy of the world.
+        let h3 = sc.spawn(|| {
+            let own = PreparedWorld::new(&s, 21).unwrap();
+            run_mission(&own, &swarmsearch::methods::Mtpm, Recording::default())
+        });
+        (h1.join().unwrap(), h2.join().unwrap(), h3.join().unwrap())
+    });
+    let (x, y, z) = (comparable(x), comparable(y), comparable(z));
+    assert_eq!(x.summary, y.summary);
+    assert_eq!(x.summary, z.summary);
+    assert_eq!(x.record.tracks, y.record.tracks);
+    assert_eq!(x.record.tracks, z.record.tracks);
+    assert_eq!(x.record.steps, z.record.steps);
+    assert_eq!(x.record.captures, z.record.captures);
+    assert_eq!(x.summary.seed, 21);
+    assert!(x.summary.steps > 0);
+    // And a sequential run agrees with them.
+    let seq = comparable(run_mission(
+        &shared,
+        &swarmsearch::methods::Mtpm,
+        Recording::default(),
+    ));
+    assert_eq!(seq.summary, x.summary);
+    // A different method on the same world is a different run.
+    let tpm = comparable(run_mission(
+        &shared,
+        &swarmsearch::methods::Tpm,
+        Recording::default(),
+    ));
+    assert_ne!(tpm.record.tracks, x.record.tracks);
+}

@@ -1,0 +1,164 @@
+//! Embedding the plugin in another Bevy app: its messages reach the host's own systems, one
+//! `app.update()` is one step, and the counts agree with the mission's Recorder.
+
+use bevy_app::{App, PostUpdate, Update};
+use bevy_ecs::prelude::*;
+use std::path::Path;
+use swarmsearch::prelude::*;
+
+/// The host's own tally of the plugin's messages.
+#[derive(Resource, Default, Debug)]
+struct Tally {
+    captured: Vec<TargetCaptured>,
+    returning: Vec<UavReturning>,
+    landed: Vec<UavLanded>,
+    lost: Vec<UavLost>,
+    ended: Vec<MissionEnded>,
+}
+
+fn count(
+    mut tally: ResMut<Tally>,
+    mut captured: MessageReader<TargetCaptured>,
+    mut returning: MessageReader<UavReturning>,
+    mut landed: MessageReader<UavLanded>,
+    mut lost: MessageReader<UavLost>,
+    mut ended: MessageReader<MissionEnded>,
+) {
+    tally.captured.extend(captured.read().cloned());
+    tally.returning.extend(returning.read().cloned());
+    tally.landed.extend(landed.read().cloned());
+    tally.lost.extend(lost.read().cloned());
+    tally.ended.extend(ended.read().copied());
+}
+
+/// Messages seen in the same frame they were written (Update, after the plugin's step).
+#[derive(Resource, Default)]
+struct SameFrame {
+    steps_with_news: u32,
+    late: u32,
+}
+
+fn same_frame(
+    mission: Res<Mission>,
+    mut s: ResMut<SameFrame>,
+    mut captured: MessageReader<TargetCaptured>,
+    mut landed: MessageReader<UavLanded>,
+) {
+    for c in captured.read() {
+        s.steps_with_news += 1;
+        if c.step != mission.step {
+            s.late += 1;
+        }
+    }
+    for l in landed.read() {
+        s.steps_with_news += 1;
+        if l.step != mission.step {
+            s.late += 1;
+        }
+    }
+}
+
+fn small() -> Scenario {
+    load_scenario(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/small.ron"
+    )))
+    .unwrap()
+}
+
+fn host(scenario: &Scenario) -> App {
+    let mut app = App::new();
+    app.add_plugins(SwarmSearchPlugin::new(scenario).expect("world generates"));
+    app.init_resource::<Tally>().init_resource::<SameFrame>();
+    app.add_systems(PostUpdate, count);
+    app.add_systems(Update, same_frame.after(swarmsearch::plugin::run_step));
+    app.finish();
+    app.cleanup();
+    app
+}
+
+#[test]
+fn host_counts_match_the_recorder() {
+    let scenario = small();
+    let mut app = host(&scenario);
+    let mut updates = 0;
+    while app.world().resource::<Mission>().ended.is_none() {
+        app.update();
+        updates += 1;
+        assert!(updates < 100_000);
+    }
+    // Keep updating after the end: nothing more happens, MissionEnded is not repeated.
+    let end_step = app.world().resource::<Mission>().step;
+    for _ in 0..5 {
+        app.update();
+    }
+    assert_eq!(
+        app.world().resource::<Mission>().step,
+        end_step,
+        "steps after the end"
+    );
+
+    let rec = app.world().resource::<Recorder>();
+    let tally = app.world().resource::<Tally>();
+    assert_eq!(
+        tally.ended.len(),
+        1,
+        "MissionEnded exactly once: {:?}",
+        tally.ended
+    );
+    assert_eq!(tally.ended[0].step, end_step);
+    assert!(!tally.ended[0].timed_out);
+    assert_eq!(updates, end_step);
+
+    assert_eq!(tally.captured.len(), rec.captures.len());
+    for (m, e) in tally.captured.iter().zip(&rec.captures) {
+        assert_eq!((m.step, m.uav, Some(m.target)), (e.k, e.uav, e.target));
+        assert_eq!((m.pos.x, m.pos.y), (e.x, e.y));
+    }
+    assert_eq!(tally.landed.len(), rec.landings.len());
+    for (m, e) in tally.landed.iter().zip(&rec.landings) {
+        assert_eq!((m.step, m.uav), (e.k, e.uav));
+        assert!(m.resource >= 0.0);
+    }
+    assert_eq!(tally.lost.len(), rec.lost.len());
+    // small.ron: every target captured and every UAV home.
+    assert_eq!(tally.captured.len(), 3);
+    assert_eq!(tally.landed.len(), 4);
+    assert!(tally.lost.is_empty());
+    // Each UAV turned home exactly once, before it landed.
+    let mut turned: Vec<u32> = tally.returning.iter().map(|r| r.uav).collect();
+    turned.sort_unstable();
+    assert_eq!(turned, vec![0, 1, 2, 3]);
+    for l in &tally.landed {
+        let r = tally.returning.iter().find(|r| r.uav == l.uav).unwrap();
+        assert!(r.step < l.step);
+        assert!(r.resource >= l.resource);
+    }
+    // The Update system ordered after the step sees each message in its own step.
+    let s = app.world().resource::<SameFrame>();
+    assert_eq!(s.steps_with_news, 7);
+    assert_eq!(s.late, 0);
+
+    // And the mission equals the library runner's on the same world.
+    let prepared = PreparedWorld::new(&scenario, scenario.seed).unwrap();
+    let out = run_mission(&prepared, &swarmsearch::methods::Mtpm, Default::default());
+    assert_eq!(out.summary.steps, end_step);
+    assert_eq!(out.record.captures, rec.captures);
+}
+
+#[test]
+fn one_update_is_one_step() {
+    let mut app = host(&small());
+    assert_eq!(app.world().resource::<Mission>().step, 0);
+    for k in 1..=25 {
+        app.update();
+        assert_eq!(app.world().resource::<Mission>().step, k);
+        assert_eq!(app.world().resource::<StepMetrics>().k, k);
+    }
+    // The simulation clock advances tau_k = 5 s per step.
+    let t = app
+        .world()
+        .resource::<bevy_time::Time<SimTime>>()
+        .elapsed_secs_f64();
+    assert!((t - 125.0).abs() < 1e-9, "sim time {t}");
+}
