@@ -1,1 +1,143 @@
-fn main(){}
+//! Benchmarks: one paper-scale mission per method and its parts (`cargo bench`).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
+use swarmsearch::experiment::{BatchSpec, run_batch};
+use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
+use swarmsearch::methods::{METHODS, Mtpm, Tpm};
+use swarmsearch::metrics::Recording;
+use swarmsearch::planning::geodesic::GeodesicField;
+use swarmsearch::prelude::*;
+use swarmsearch::scenario::parse_scenario;
+
+fn paper() -> Scenario {
+    parse_scenario(include_str!("../scenarios/paper.ron"), "paper.ron".as_ref()).expect("valid")
+}
+
+fn parts(c: &mut Criterion) {
+    let s = paper();
+    let prepared = PreparedWorld::new(&s, 7).expect("world");
+    let p = &prepared.params;
+    let cells = (p.width * p.height) as usize;
+    let kernel = SensorKernel::new(p.r_uav, p.lambda_p, p.lambda_aco);
+    let mut g = c.benchmark_group("parts");
+    g.measurement_time(Duration::from_secs(3)).sample_size(20);
+
+    // The floor: multiply the same disc of cells in two f32 maps, nothing else.
+    let mut a = vec![0.5f32; cells];
+    let mut b = vec![0.5f32; cells];
+    g.bench_function("sensing floor (two f32 maps, one disc)", |bch| {
+        bch.iter(|| {
+            kernel.for_each_span(p.width, p.height, 500, 500, |base, x0, k0, n| {
+                let s = base + x0;
+                for (v, f) in a[s..s + n].iter_mut().zip(&kernel.aco[k0..k0 + n]) {
+                    *v *= f;
+                }
+                for (v, f) in b[s..s + n].iter_mut().zip(&kernel.removed_p[k0..k0 + n]) {
+                    *v *= f;
+                }
+            });
+            black_box(a[500_500] + b[500_500])
+        })
+    });
+    let mut prob = ProbabilityMap::new(p.width, p.height, prepared.prior(&Mtpm).as_ref().clone());
+    let mut aco = PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise);
+    let mut cov = CoverageMap::new(cells);
+    let mut k = 0u32;
+    g.bench_function("sensing update (P, Aco, coverage, one disc)", |bch| {
+        bch.iter(|| {
+            k += 1;
+            let (x, y) = (300 + (k % 400) as i32, 500);
+            kernel.for_each_span(p.width, p.height, x, y, |base, x0, k0, n| {
+                let s = base + x0;
+                prob.search_span(s, &kernel.log_p[k0..k0 + n], &kernel.removed_p[k0..k0 + n]);
+                aco.scale_span(s, &kernel.aco[k0..k0 + n], k);
+                cov.mark_span(s, n);
+            });
+            black_box(prob.sum)
+        })
+    });
+    g.sample_size(10);
+    for m in METHODS {
+        g.bench_function(format!("initial map {}", m.name()), |bch| {
+            bch.iter(|| {
+                black_box(swarmsearch::maps::probability::initial_log_map(
+                    &prepared.world,
+                    *m,
+                    p,
+                ))
+            })
+        });
+    }
+    g.bench_function("geodesic field", |bch| {
+        bch.iter(|| black_box(GeodesicField::new(&prepared.world, p.r_safe)))
+    });
+    g.bench_function("world generation", |bch| {
+        bch.iter(|| black_box(swarmsearch::world::build_world(&s, 7)))
+    });
+    g.finish();
+}
+
+fn missions(c: &mut Criterion) {
+    let s = paper();
+    let prepared = PreparedWorld::new(&s, 7).expect("world");
+    let mut g = c.benchmark_group("mission");
+    g.measurement_time(Duration::from_secs(10)).sample_size(10);
+    for m in [&Mtpm as &dyn PriorMethod, &Tpm] {
+        let _ = prepared.prior(m);
+        g.bench_function(format!("paper mission {} (maps cached)", m.name()), |bch| {
+            bch.iter(|| {
+                black_box(
+                    run_mission(
+                        &prepared,
+                        m,
+                        Recording {
+                            steps: false,
+                            tracks: false,
+                        },
+                    )
+                    .summary
+                    .captured,
+                )
+            })
+        });
+    }
+    g.bench_function(
+        "paper mission mtpm end to end (world, maps, geodesic)",
+        |bch| {
+            bch.iter(|| {
+                let w = PreparedWorld::new(&s, 7).expect("world");
+                black_box(
+                    run_mission(
+                        &w,
+                        &Mtpm,
+                        Recording {
+                            steps: false,
+                            tracks: false,
+                        },
+                    )
+                    .summary
+                    .captured,
+                )
+            })
+        },
+    );
+    let spec = BatchSpec {
+        scenario: s.clone(),
+        methods: vec![&Mtpm, &Tpm],
+        runs: 4,
+        seed: 1,
+        shard: None,
+        jobs: 2,
+        steps: false,
+        example: false,
+    };
+    g.bench_function("batch of 4 worlds x 2 methods, 2 jobs", |bch| {
+        bch.iter(|| black_box(run_batch(&spec, &()).expect("runs").len()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, parts, missions);
+criterion_main!(benches);

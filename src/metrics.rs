@@ -18,7 +18,10 @@ pub struct Recording {
 
 impl Default for Recording {
     fn default() -> Self {
-        Self { steps: true, tracks: true }
+        Self {
+            steps: true,
+            tracks: true,
+        }
     }
 }
 
@@ -127,7 +130,13 @@ impl Recorder {
     pub fn track(&mut self, k: u32, uav: u32, u: &Uav) {
         if self.recording.tracks {
             let c = crate::planning::moves::centre(u.cell);
-            self.tracks.push(TrackRow { k, uav, x: c.x, y: c.y, mode: u.mode.as_str() });
+            self.tracks.push(TrackRow {
+                k,
+                uav,
+                x: c.x,
+                y: c.y,
+                mode: u.mode.as_str(),
+            });
         }
     }
 
@@ -144,6 +153,12 @@ impl Recorder {
 
     /// An event at a position.
     pub fn event(k: u32, uav: u32, target: Option<u32>, p: DVec2) -> Event {
-        Event { k, uav, target, x: p.x, y: p.y }
+        Event {
+            k,
+            uav,
+            target,
+            x: p.x,
+            y: p.y,
+        }
     }
 }

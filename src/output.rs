@@ -21,11 +21,17 @@ pub struct OutputError {
 
 /// Write `bytes` to `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let err = |source| OutputError { path: path.to_path_buf(), source };
+    let err = |source| OutputError {
+        path: path.to_path_buf(),
+        source,
+    };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(err)?;
     }
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(err)?;
     std::fs::rename(&tmp, path).map_err(|e| {
@@ -38,7 +44,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 pub fn csv_bytes<T: Serialize>(rows: &[T]) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).expect("rows of plain fields always serialise");
+        w.serialize(r)
+            .expect("rows of plain fields always serialise");
     }
     w.into_inner().expect("writing to memory cannot fail")
 }
@@ -106,7 +113,11 @@ pub fn resolved_scenario(prepared: &PreparedWorld, method: &str) -> crate::scena
 }
 
 /// Write every file of a run into `dir`.
-pub fn write_run_dir(dir: &Path, prepared: &PreparedWorld, out: &MissionOutput) -> Result<(), OutputError> {
+pub fn write_run_dir(
+    dir: &Path,
+    prepared: &PreparedWorld,
+    out: &MissionOutput,
+) -> Result<(), OutputError> {
     let scenario = resolved_scenario(prepared, &out.summary.method);
     let p = &prepared.params;
     let summary = RunSummaryFile {
@@ -132,11 +143,26 @@ pub fn write_run_dir(dir: &Path, prepared: &PreparedWorld, out: &MissionOutput) 
         r_rep: p.r_rep,
         lambda_p: p.lambda_p,
         airports: w.airports.iter().map(|a| [a.x, a.y]).collect(),
-        obstacles: w.obstacles.iter().map(|o| ObstacleRow { x: o.centre.x, y: o.centre.y, r: o.radius }).collect(),
+        obstacles: w
+            .obstacles
+            .iter()
+            .map(|o| ObstacleRow {
+                x: o.centre.x,
+                y: o.centre.y,
+                r: o.radius,
+            })
+            .collect(),
         targets: w
             .targets
             .iter()
-            .map(|t| TargetRow { cx: t.centre.x, cy: t.centre.y, rx: t.rx, ry: t.ry, omega: t.omega, phase: t.phase })
+            .map(|t| TargetRow {
+                cx: t.centre.x,
+                cy: t.centre.y,
+                rx: t.rx,
+                ry: t.ry,
+                omega: t.omega,
+                phase: t.phase,
+            })
             .collect(),
         captures: &out.record.captures,
         landings: &out.record.landings,

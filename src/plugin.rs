@@ -1,6 +1,6 @@
 //! [`SwarmSearchPlugin`]: the model as a headless Bevy plugin, its schedule and its messages.
 
-use crate::agents::{Target, TargetId, Uav, UavId, UavMode, UavRng, Steering};
+use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, UavRng};
 use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::methods::PriorMethod;
 use crate::metrics::{Recorder, Recording, StepMetrics};
@@ -140,12 +140,19 @@ impl SwarmSearchPlugin {
     /// Generate the world of `scenario` from its seed and fly its method.
     pub fn new(scenario: &Scenario) -> Result<Self, GenerateError> {
         let method = crate::methods::find(&scenario.method).unwrap_or(&crate::methods::Mtpm);
-        Ok(Self::from_prepared(PreparedWorld::new(scenario, scenario.seed)?, method))
+        Ok(Self::from_prepared(
+            PreparedWorld::new(scenario, scenario.seed)?,
+            method,
+        ))
     }
 
     /// Fly `method` on a world prepared once (and shared by other methods).
     pub fn from_prepared(prepared: Arc<PreparedWorld>, method: &'static dyn PriorMethod) -> Self {
-        Self { prepared, method, recording: Recording::default() }
+        Self {
+            prepared,
+            method,
+            recording: Recording::default(),
+        }
     }
 
     /// Choose which per-step series are kept in [`Recorder`] (both by default).
@@ -170,7 +177,11 @@ impl Plugin for SwarmSearchPlugin {
             .add_message::<MissionEnded>();
         let world = app.world_mut();
         world.insert_resource(SensorKernel::new(p.r_uav, p.lambda_p, p.lambda_aco));
-        world.insert_resource(ProbabilityMap::new(spec.width, spec.height, prior.as_ref().clone()));
+        world.insert_resource(ProbabilityMap::new(
+            spec.width,
+            spec.height,
+            prior.as_ref().clone(),
+        ));
         world.insert_resource(PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise));
         world.insert_resource(CoverageMap::new(cells));
         world.insert_resource(StepMetrics::default());
@@ -184,7 +195,12 @@ impl Plugin for SwarmSearchPlugin {
         for (i, orbit) in spec.targets.iter().enumerate() {
             world.spawn((
                 TargetId(i as u32),
-                Target { orbit: *orbit, pos: orbit.position(0.0), captured: None, detected: false },
+                Target {
+                    orbit: *orbit,
+                    pos: orbit.position(0.0),
+                    captured: None,
+                    detected: false,
+                },
             ));
         }
         let centre = DVec2::new(f64::from(spec.width), f64::from(spec.height)) / 2.0;
@@ -203,18 +219,28 @@ impl Plugin for SwarmSearchPlugin {
                 cell,
                 resource: p.resource,
                 heading: libm::atan2(to_centre.y, to_centre.x),
-                mode: if launch_step == 0 { UavMode::Searching } else { UavMode::Waiting },
+                mode: if launch_step == 0 {
+                    UavMode::Searching
+                } else {
+                    UavMode::Waiting
+                },
                 home,
                 launch_step,
                 flown: 0.0,
             };
             recorder.track(0, i, &uav);
-            let rng = rand_pcg::Pcg64Mcg::seed_from_u64(crate::seeds::uav_seed(prepared.world_seed, i));
+            let rng =
+                rand_pcg::Pcg64Mcg::seed_from_u64(crate::seeds::uav_seed(prepared.world_seed, i));
             world.spawn((UavId(i), uav, UavRng(rng), Steering::default()));
         }
         world.insert_resource(recorder);
         world.insert_resource(p);
-        world.insert_resource(Mission { prepared, method: self.method.name(), step: 0, ended: None });
+        world.insert_resource(Mission {
+            prepared,
+            method: self.method.name(),
+            step: 0,
+            ended: None,
+        });
 
         let mut step = Schedule::new(SwarmStep);
         step.set_executor(SingleThreadedExecutor::new());

@@ -8,6 +8,9 @@ use crate::scenario::{Params, ReturnPath, Scenario};
 use crate::world::{GenerateError, WorldSpec, build_world};
 use std::sync::{Arc, Mutex};
 
+/// A method's initial log-probability map, cached by method name.
+type CachedPrior = (&'static str, Arc<Vec<f32>>);
+
 /// A world ready to fly: generated once, shared (behind an `Arc`) by the methods run on it.
 #[derive(Debug)]
 pub struct PreparedWorld {
@@ -21,7 +24,7 @@ pub struct PreparedWorld {
     pub world: WorldSpec,
     /// The return field, when `return_path` is geodesic.
     pub geodesic: Option<GeodesicField>,
-    priors: Mutex<Vec<(&'static str, Arc<Vec<f32>>)>>,
+    priors: Mutex<Vec<CachedPrior>>,
 }
 
 impl PreparedWorld {

@@ -1,7 +1,7 @@
 //! Running one mission to its end and summarising it (MODEL.md section 7).
 
-use crate::metrics::{Recorder, Recording};
 use crate::methods::PriorMethod;
+use crate::metrics::{Recorder, Recording};
 use crate::plugin::{Mission, SwarmSearchPlugin};
 use crate::prepared::PreparedWorld;
 use bevy_app::App;
@@ -64,11 +64,17 @@ pub struct MissionOutput {
 }
 
 /// Fly `method` on `prepared` until every UAV has landed or is lost, or max_steps.
-pub fn run_mission(prepared: &Arc<PreparedWorld>, method: &'static dyn PriorMethod, recording: Recording) -> MissionOutput {
+pub fn run_mission(
+    prepared: &Arc<PreparedWorld>,
+    method: &'static dyn PriorMethod,
+    recording: Recording,
+) -> MissionOutput {
     let _ = prepared.prior(method);
     let start = Instant::now();
     let mut app = App::new();
-    app.add_plugins(SwarmSearchPlugin::from_prepared(prepared.clone(), method).with_recording(recording));
+    app.add_plugins(
+        SwarmSearchPlugin::from_prepared(prepared.clone(), method).with_recording(recording),
+    );
     app.finish();
     app.cleanup();
     while app.world().resource::<Mission>().ended.is_none() {
@@ -76,12 +82,20 @@ pub fn run_mission(prepared: &Arc<PreparedWorld>, method: &'static dyn PriorMeth
     }
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
     let world = app.world_mut();
-    let record = world.remove_resource::<Recorder>().expect("the plugin inserts it");
+    let record = world
+        .remove_resource::<Recorder>()
+        .expect("the plugin inserts it");
     let mission = world.resource::<Mission>();
     let ended = mission.ended.expect("loop ran to the end");
     let metrics = world.resource::<crate::metrics::StepMetrics>().clone();
     let total: u64 = record.decisions.iter().sum();
-    let share = |n: u64| if total == 0 { 0.0 } else { n as f64 / total as f64 };
+    let share = |n: u64| {
+        if total == 0 {
+            0.0
+        } else {
+            n as f64 / total as f64
+        }
+    };
     let p = &prepared.params;
     let summary = RunSummary {
         method: method.name().into(),
@@ -102,7 +116,11 @@ pub fn run_mission(prepared: &Arc<PreparedWorld>, method: &'static dyn PriorMeth
         roulette_share: share(record.decisions[1] + record.decisions[2]),
         roulette_flat_share: share(record.decisions[2]),
         fallback_share: share(record.decisions[3]),
-        edge_share: if record.uav_steps == 0 { 0.0 } else { record.edge_uav_steps as f64 / record.uav_steps as f64 },
+        edge_share: if record.uav_steps == 0 {
+            0.0
+        } else {
+            record.edge_uav_steps as f64 / record.uav_steps as f64
+        },
         wall_ms,
     };
     MissionOutput { summary, record }

@@ -87,10 +87,19 @@ impl Bar {
     fn new(total: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(total);
-            b.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}").expect("valid template"));
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{bar:30} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
+                )
+                .expect("valid template"),
+            );
             b
         });
-        Self { bar, total, state: Mutex::new((0, 0.0, 0.0, Instant::now())) }
+        Self {
+            bar,
+            total,
+            state: Mutex::new((0, 0.0, 0.0, Instant::now())),
+        }
     }
     fn finish(&self) {
         if let Some(b) = &self.bar {
@@ -105,7 +114,11 @@ impl Progress for Bar {
         s.0 += 1;
         s.1 += f64::from(row.captured);
         s.2 += row.coverage;
-        let msg = format!("mean captured {:.2}, coverage {:.1}%", s.1 / s.0 as f64, 100.0 * s.2 / s.0 as f64);
+        let msg = format!(
+            "mean captured {:.2}, coverage {:.1}%",
+            s.1 / s.0 as f64,
+            100.0 * s.2 / s.0 as f64
+        );
         match &self.bar {
             Some(b) => {
                 b.set_position(s.0);
@@ -113,8 +126,13 @@ impl Progress for Bar {
             }
             None => {
                 let step = (self.total / 10).max(1);
-                if s.0 % step == 0 || s.0 == self.total {
-                    eprintln!("[{:>6.1}s] {}/{} runs done, {msg}", s.3.elapsed().as_secs_f64(), s.0, self.total);
+                if s.0.is_multiple_of(step) || s.0 == self.total {
+                    eprintln!(
+                        "[{:>6.1}s] {}/{} runs done, {msg}",
+                        s.3.elapsed().as_secs_f64(),
+                        s.0,
+                        self.total
+                    );
                 }
             }
         }
@@ -124,8 +142,12 @@ impl Progress for Bar {
 fn methods(names: &[String], baseline: &str) -> Result<Vec<&'static dyn PriorMethod>, Failure> {
     let mut out = Vec::new();
     for n in names {
-        let m = swarmsearch::methods::find(n.trim())
-            .ok_or_else(|| Failure::Input(format!("--methods: unknown method {n:?}; valid: {}", swarmsearch::methods::names())))?;
+        let m = swarmsearch::methods::find(n.trim()).ok_or_else(|| {
+            Failure::Input(format!(
+                "--methods: unknown method {n:?}; valid: {}",
+                swarmsearch::methods::names()
+            ))
+        })?;
         if !out.iter().any(|x: &&dyn PriorMethod| x.name() == m.name()) {
             out.push(m);
         }
@@ -134,21 +156,36 @@ fn methods(names: &[String], baseline: &str) -> Result<Vec<&'static dyn PriorMet
         return Err(Failure::Input("--methods: give at least one method".into()));
     }
     if swarmsearch::methods::find(baseline).is_none() {
-        return Err(Failure::Input(format!("--baseline: unknown method {baseline:?}; valid: {}", swarmsearch::methods::names())));
+        return Err(Failure::Input(format!(
+            "--baseline: unknown method {baseline:?}; valid: {}",
+            swarmsearch::methods::names()
+        )));
     }
     Ok(out)
 }
 
 fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
     if let Some(s) = arg {
-        return Shard::parse(s).map(Some).map_err(|e| Failure::Input(format!("--shard: {e}")));
+        return Shard::parse(s)
+            .map(Some)
+            .map_err(|e| Failure::Input(format!("--shard: {e}")));
     }
-    match (std::env::var("SLURM_ARRAY_TASK_ID"), std::env::var("SLURM_ARRAY_TASK_COUNT")) {
+    match (
+        std::env::var("SLURM_ARRAY_TASK_ID"),
+        std::env::var("SLURM_ARRAY_TASK_COUNT"),
+    ) {
         (Ok(id), Ok(count)) => {
             // SLURM numbers array tasks from --array's first index; ours are 1-based.
-            let id: u32 = id.parse().map_err(|_| Failure::Input(format!("SLURM_ARRAY_TASK_ID={id:?} is not an integer")))?;
-            let min: u32 = std::env::var("SLURM_ARRAY_TASK_MIN").ok().and_then(|m| m.parse().ok()).unwrap_or(1);
-            Shard::parse(&format!("{}/{count}", id - min + 1)).map(Some).map_err(|e| Failure::Input(format!("from SLURM_ARRAY_TASK_ID/COUNT: {e}")))
+            let id: u32 = id.parse().map_err(|_| {
+                Failure::Input(format!("SLURM_ARRAY_TASK_ID={id:?} is not an integer"))
+            })?;
+            let min: u32 = std::env::var("SLURM_ARRAY_TASK_MIN")
+                .ok()
+                .and_then(|m| m.parse().ok())
+                .unwrap_or(1);
+            Shard::parse(&format!("{}/{count}", id - min + 1))
+                .map(Some)
+                .map_err(|e| Failure::Input(format!("from SLURM_ARRAY_TASK_ID/COUNT: {e}")))
         }
         _ => Ok(None),
     }
@@ -159,14 +196,18 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     let methods = methods(&a.methods, &a.baseline)?;
     let seed = a.seed.unwrap_or(scenario.seed);
     let shard = shard(&a.shard)?;
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if jobs == 0 {
         return Err(Failure::Input("--jobs must be at least 1".into()));
     }
     if a.runs == 0 {
         return Err(Failure::Input("--runs must be at least 1".into()));
     }
-    let worlds: Vec<u32> = (0..a.runs).filter(|w| shard.is_none_or(|s| s.owns(*w))).collect();
+    let worlds: Vec<u32> = (0..a.runs)
+        .filter(|w| shard.is_none_or(|s| s.owns(*w)))
+        .collect();
     let manifest = Manifest {
         version: env!("CARGO_PKG_VERSION").into(),
         command: std::env::args().collect(),
@@ -176,15 +217,29 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
         runs: a.runs,
         seed,
         shard,
-        world_seeds: worlds.iter().map(|w| swarmsearch::seeds::world_seed(seed, u64::from(*w))).collect(),
+        world_seeds: worlds
+            .iter()
+            .map(|w| swarmsearch::seeds::world_seed(seed, u64::from(*w)))
+            .collect(),
         worlds,
     };
-    let spec = BatchSpec { scenario, methods, runs: a.runs, seed, shard, jobs, steps: a.steps, example: true };
+    let spec = BatchSpec {
+        scenario,
+        methods,
+        runs: a.runs,
+        seed,
+        shard,
+        jobs,
+        steps: a.steps,
+        example: true,
+    };
     Ok((spec, manifest))
 }
 
 fn default_out(a: &BatchArgs, name: &str, suffix: &str) -> PathBuf {
-    a.out.clone().unwrap_or_else(|| PathBuf::from("results").join(format!("{name}-{suffix}")))
+    a.out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("{name}-{suffix}")))
 }
 
 /// `batch`.
@@ -201,17 +256,32 @@ pub fn batch(a: BatchArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn run_and_write(spec: &BatchSpec, manifest: &Manifest, dir: &Path, force: bool) -> Result<(), Failure> {
+fn run_and_write(
+    spec: &BatchSpec,
+    manifest: &Manifest,
+    dir: &Path,
+    force: bool,
+) -> Result<(), Failure> {
     if dir.exists() && !force {
-        return Err(Failure::Input(format!("{}: exists already; use --force to replace it, or --out elsewhere", dir.display())));
+        return Err(Failure::Input(format!(
+            "{}: exists already; use --force to replace it, or --out elsewhere",
+            dir.display()
+        )));
     }
     let start = Instant::now();
     let bar = Bar::new((manifest.worlds.len() * spec.methods.len()) as u64);
-    let results = run_batch(spec, &bar).map_err(|e| Failure::Input(format!("{}: {e}", manifest.scenario.name)))?;
+    let results = run_batch(spec, &bar)
+        .map_err(|e| Failure::Input(format!("{}: {e}", manifest.scenario.name)))?;
     bar.finish();
     let summary = write_batch_dir(dir, spec, &results, manifest, force)?;
     print!("{}", table(&summary));
-    println!("wrote {} ({} runs in {:.2} s on {} threads)", dir.display(), results.len(), start.elapsed().as_secs_f64(), spec.jobs);
+    println!(
+        "wrote {} ({} runs in {:.2} s on {} threads)",
+        dir.display(),
+        results.len(),
+        start.elapsed().as_secs_f64(),
+        spec.jobs
+    );
     Ok(())
 }
 
@@ -240,24 +310,47 @@ pub fn paper() -> Result<(), Failure> {
 
 /// `sweep`.
 pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
-    let varies: Vec<Vary> = a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<_, _>>().map_err(Failure::Input)?;
+    let varies: Vec<Vary> = a
+        .vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::Input)?;
     let (spec, manifest) = spec(&a.batch)?;
     let dir = default_out(&a.batch, &spec.scenario.name, "sweep");
     if dir.exists() && !a.batch.force {
-        return Err(Failure::Input(format!("{}: exists already; use --force to replace it", dir.display())));
+        return Err(Failure::Input(format!(
+            "{}: exists already; use --force to replace it",
+            dir.display()
+        )));
     }
     let combos = swarmsearch::experiment::sweep::combinations(&varies).len();
     let bar = Bar::new((combos * manifest.worlds.len() * spec.methods.len()) as u64);
-    let points = run_sweep(&spec, &a.batch.scenario, &varies, &a.batch.baseline, &bar).map_err(|e| Failure::Input(e.to_string()))?;
+    let points = run_sweep(&spec, &a.batch.scenario, &varies, &a.batch.baseline, &bar)
+        .map_err(|e| Failure::Input(e.to_string()))?;
     bar.finish();
     swarmsearch::output::write_atomic(&dir.join("sweep.csv"), &sweep_csv(&varies, &points))?;
-    swarmsearch::output::write_atomic(&dir.join("manifest.json"), &swarmsearch::output::json_bytes(&manifest))?;
+    swarmsearch::output::write_atomic(
+        &dir.join("manifest.json"),
+        &swarmsearch::output::json_bytes(&manifest),
+    )?;
     for p in &points {
         println!("{}:", p.settings.join(" "));
         for (m, per) in &p.summary.methods {
-            print!("  {m:<10} captured {:.2} coverage {:.1}%", per["captured"].mean, 100.0 * per["coverage"].mean);
+            print!(
+                "  {m:<10} captured {:.2} coverage {:.1}%",
+                per["captured"].mean,
+                100.0 * per["coverage"].mean
+            );
             if let Some(c) = p.summary.comparisons.get(m) {
-                print!("  vs {}: captured {:+.2} (p = {:.3}), coverage {:+.2} pts (p = {:.3})", a.batch.baseline, c["captured"].mean_diff, c["captured"].p_value, 100.0 * c["coverage"].mean_diff, c["coverage"].p_value);
+                print!(
+                    "  vs {}: captured {:+.2} (p = {:.3}), coverage {:+.2} pts (p = {:.3})",
+                    a.batch.baseline,
+                    c["captured"].mean_diff,
+                    c["captured"].p_value,
+                    100.0 * c["coverage"].mean_diff,
+                    c["coverage"].p_value
+                );
             }
             println!();
         }
@@ -269,10 +362,18 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
 /// `merge`.
 pub fn merge(a: MergeArgs) -> Result<(), Failure> {
     if a.out.exists() && !a.force {
-        return Err(Failure::Input(format!("{}: exists already; use --force to replace it", a.out.display())));
+        return Err(Failure::Input(format!(
+            "{}: exists already; use --force to replace it",
+            a.out.display()
+        )));
     }
-    let summary = swarmsearch::experiment::merge::merge(&a.shards, &a.out, a.force).map_err(|e| Failure::Input(e.to_string()))?;
+    let summary = swarmsearch::experiment::merge::merge(&a.shards, &a.out, a.force)
+        .map_err(|e| Failure::Input(e.to_string()))?;
     print!("{}", table(&summary));
-    println!("merged {} shard(s) into {}", a.shards.len(), a.out.display());
+    println!(
+        "merged {} shard(s) into {}",
+        a.shards.len(),
+        a.out.display()
+    );
     Ok(())
 }

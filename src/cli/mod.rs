@@ -60,7 +60,12 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
             let name = path.to_string_lossy();
             match EMBEDDED.iter().find(|(n, _)| *n == name) {
                 Some((_, t)) => t.to_string(),
-                None => return Err(ScenarioError::Io { path: path.to_path_buf(), source: e }),
+                None => {
+                    return Err(ScenarioError::Io {
+                        path: path.to_path_buf(),
+                        source: e,
+                    });
+                }
             }
         }
     };
@@ -73,9 +78,19 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(args),
-        Some(Command::Validate { scenario, sets }) => load(&scenario, &sets).map(|s| {
-            println!("{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)", scenario.display(), s.name, s.method, s.uavs.count, s.map.width, s.map.height);
-        }).map_err(|e| Failure::Input(e.to_string())),
+        Some(Command::Validate { scenario, sets }) => load(&scenario, &sets)
+            .map(|s| {
+                println!(
+                    "{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)",
+                    scenario.display(),
+                    s.name,
+                    s.method,
+                    s.uavs.count,
+                    s.map.width,
+                    s.map.height
+                );
+            })
+            .map_err(|e| Failure::Input(e.to_string())),
         Some(Command::Report { dir }) => report(&dir),
         Some(Command::Batch(a)) => batch::batch(a),
         Some(Command::Sweep(a)) => batch::sweep(a),
@@ -99,7 +114,12 @@ pub fn main() -> i32 {
 pub fn report(dir: &Path) -> Result<(), Failure> {
     let start = std::time::Instant::now();
     let r = swarmsearch::report::write_report(dir).map_err(|e| Failure::Input(e.to_string()))?;
-    println!("wrote {} ({} figures, {:.1} s)", r.html.display(), r.figures.len(), start.elapsed().as_secs_f64());
+    println!(
+        "wrote {} ({} figures, {:.1} s)",
+        r.html.display(),
+        r.figures.len(),
+        start.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

@@ -40,10 +40,16 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     }
     let scenario = load(&a.scenario, &sets)?;
     let method = swarmsearch::methods::find(&scenario.method).expect("validated");
-    let prepared = PreparedWorld::new(&scenario, scenario.seed).map_err(|e| Failure::Input(format!("{}: {e}", a.scenario.display())))?;
+    let prepared = PreparedWorld::new(&scenario, scenario.seed)
+        .map_err(|e| Failure::Input(format!("{}: {e}", a.scenario.display())))?;
     let out = run_mission(&prepared, method, Recording::default());
     let dir = a.out.unwrap_or_else(|| {
-        PathBuf::from("results").join(format!("{}-{}-{}", scenario.name, method.name(), scenario.seed))
+        PathBuf::from("results").join(format!(
+            "{}-{}-{}",
+            scenario.name,
+            method.name(),
+            scenario.seed
+        ))
     });
     write_run_dir(&dir, &prepared, &out)?;
     // Every method's initial map on this world, for the side-by-side figure.

@@ -82,13 +82,23 @@ pub struct BatchSummary {
 
 /// Per-world values of `metric` for `method`, in world order.
 fn column(rows: &[RunRow], method: &str, metric: &str) -> Vec<(u32, f64)> {
-    let mut v: Vec<(u32, f64)> = rows.iter().filter(|r| r.method == method).map(|r| (r.world, r.metric(metric))).collect();
+    let mut v: Vec<(u32, f64)> = rows
+        .iter()
+        .filter(|r| r.method == method)
+        .map(|r| (r.world, r.metric(metric)))
+        .collect();
     v.sort_by_key(|(w, _)| *w);
     v
 }
 
 /// Summarise rows (of any order) into `summary.json`.
-pub fn summarise(rows: &[RunRow], methods: &[String], baseline: &str, runs: u32, seed: u64) -> BatchSummary {
+pub fn summarise(
+    rows: &[RunRow],
+    methods: &[String],
+    baseline: &str,
+    runs: u32,
+    seed: u64,
+) -> BatchSummary {
     let mut out = BatchSummary {
         kind: "batch".into(),
         runs,
@@ -102,12 +112,29 @@ pub fn summarise(rows: &[RunRow], methods: &[String], baseline: &str, runs: u32,
     for m in methods {
         let mut per = BTreeMap::new();
         for metric in METRICS {
-            let xs: Vec<f64> = column(rows, m, metric).into_iter().map(|(_, x)| x).collect();
+            let xs: Vec<f64> = column(rows, m, metric)
+                .into_iter()
+                .map(|(_, x)| x)
+                .collect();
             let d = describe(&xs);
-            per.insert(metric.to_string(), MetricStats { n: d.n, mean: d.mean, std: d.std, median: d.median, ci95: [d.ci95.0, d.ci95.1] });
+            per.insert(
+                metric.to_string(),
+                MetricStats {
+                    n: d.n,
+                    mean: d.mean,
+                    std: d.std,
+                    median: d.median,
+                    ci95: [d.ci95.0, d.ci95.1],
+                },
+            );
         }
         out.methods.insert(m.clone(), per);
-        out.timeouts.insert(m.clone(), rows.iter().filter(|r| &r.method == m && r.timed_out).count() as u32);
+        out.timeouts.insert(
+            m.clone(),
+            rows.iter()
+                .filter(|r| &r.method == m && r.timed_out)
+                .count() as u32,
+        );
         if m != baseline && methods.iter().any(|b| b == baseline) {
             let mut cmp = BTreeMap::new();
             for metric in METRICS {
@@ -138,7 +165,10 @@ pub fn summarise(rows: &[RunRow], methods: &[String], baseline: &str, runs: u32,
         }
     }
     for (m, metric, v) in PAPER {
-        out.paper.entry(m.to_string()).or_default().insert(metric.to_string(), *v);
+        out.paper
+            .entry(m.to_string())
+            .or_default()
+            .insert(metric.to_string(), *v);
     }
     out
 }
@@ -147,7 +177,15 @@ pub fn summarise(rows: &[RunRow], methods: &[String], baseline: &str, runs: u32,
 pub fn table(s: &BatchSummary) -> String {
     let mut t = String::new();
     let pct = |m: &str| m == "coverage" || m == "tpm_search_rate";
-    let shown = ["captured", "coverage", "tpm_search_rate", "steps", "incursions", "landed", "lost"];
+    let shown = [
+        "captured",
+        "coverage",
+        "tpm_search_rate",
+        "steps",
+        "incursions",
+        "landed",
+        "lost",
+    ];
     t.push_str(&format!("{} worlds, seed {}\n", s.runs, s.seed));
     t.push_str(&format!("{:<16}", "metric"));
     for m in s.methods.keys() {
@@ -159,14 +197,26 @@ pub fn table(s: &BatchSummary) -> String {
         for (m, per) in &s.methods {
             let st = &per[metric];
             let f = if pct(metric) { 100.0 } else { 1.0 };
-            let cell = format!("{:.2} [{:.2}, {:.2}]", st.mean * f, st.ci95[0] * f, st.ci95[1] * f);
-            let paper = s.paper.get(m).and_then(|p| p.get(metric)).map_or("-".to_string(), |v| format!("{:.2}", v * f));
+            let cell = format!(
+                "{:.2} [{:.2}, {:.2}]",
+                st.mean * f,
+                st.ci95[0] * f,
+                st.ci95[1] * f
+            );
+            let paper = s
+                .paper
+                .get(m)
+                .and_then(|p| p.get(metric))
+                .map_or("-".to_string(), |v| format!("{:.2}", v * f));
             t.push_str(&format!("{cell:>26}{paper:>8}"));
         }
         t.push('\n');
     }
     for (m, cmp) in &s.comparisons {
-        t.push_str(&format!("\n{m} vs {} (paired over worlds; paper: +14.6% captured, +10.7% coverage)\n", s.baseline));
+        t.push_str(&format!(
+            "\n{m} vs {} (paired over worlds; paper: +14.6% captured, +10.7% coverage)\n",
+            s.baseline
+        ));
         for metric in ["captured", "coverage", "tpm_search_rate"] {
             if let Some(c) = cmp.get(metric) {
                 let f = if pct(metric) { 100.0 } else { 1.0 };

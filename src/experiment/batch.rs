@@ -1,8 +1,8 @@
 //! The paired Monte Carlo batch: world i is generated from a seed derived from (seed, i) alone,
 //! and every method flies the same worlds with the same UAV streams.
 
-use crate::metrics::Recording;
 use crate::methods::PriorMethod;
+use crate::metrics::Recording;
 use crate::prepared::PreparedWorld;
 use crate::runner::{MissionOutput, RunSummary, run_mission};
 use crate::scenario::Scenario;
@@ -23,9 +23,17 @@ pub struct Shard {
 impl Shard {
     /// Parse `I/N` (1 <= I <= N).
     pub fn parse(s: &str) -> Result<Self, String> {
-        let (i, n) = s.split_once('/').ok_or_else(|| format!("shard {s:?}: expected I/N, e.g. 2/8"))?;
-        let index: u32 = i.trim().parse().map_err(|_| format!("shard {s:?}: I must be an integer"))?;
-        let count: u32 = n.trim().parse().map_err(|_| format!("shard {s:?}: N must be an integer"))?;
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("shard {s:?}: expected I/N, e.g. 2/8"))?;
+        let index: u32 = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard {s:?}: I must be an integer"))?;
+        let count: u32 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard {s:?}: N must be an integer"))?;
         if count == 0 || index == 0 || index > count {
             return Err(format!("shard {s:?}: need 1 <= I <= N"));
         }
@@ -189,7 +197,9 @@ impl Progress for () {
 
 /// Run the batch (this shard's worlds) in parallel; results sorted by (world, method order).
 pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunResult>, BatchError> {
-    let worlds: Vec<u32> = (0..spec.runs).filter(|w| spec.shard.is_none_or(|s| s.owns(*w))).collect();
+    let worlds: Vec<u32> = (0..spec.runs)
+        .filter(|w| spec.shard.is_none_or(|s| s.owns(*w)))
+        .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.max(1))
         .build()
@@ -199,10 +209,18 @@ pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunRes
             .par_iter()
             .map(|&w| {
                 let seed = world_seed(spec.seed, u64::from(w));
-                let prepared = PreparedWorld::new(&spec.scenario, seed)
-                    .map_err(|source| BatchError::Generate { world: w, seed, source })?;
+                let prepared = PreparedWorld::new(&spec.scenario, seed).map_err(|source| {
+                    BatchError::Generate {
+                        world: w,
+                        seed,
+                        source,
+                    }
+                })?;
                 let keep = spec.steps || (spec.example && w == 0);
-                let recording = Recording { steps: keep, tracks: spec.example && w == 0 };
+                let recording = Recording {
+                    steps: keep,
+                    tracks: spec.example && w == 0,
+                };
                 let results = spec
                     .methods
                     .iter()

@@ -50,16 +50,25 @@ struct LongStepRow<'a> {
 
 /// A temporary sibling of `dir`.
 fn staging(dir: &Path) -> PathBuf {
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "batch".into());
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "batch".into());
     dir.with_file_name(format!(".{name}.partial-{}", std::process::id()))
 }
 
 /// Move a finished staging directory into place (replacing `dir` when `replace`).
 pub fn publish(stage: &Path, dir: &Path, replace: bool) -> Result<(), OutputError> {
-    let err = |source| OutputError { path: dir.to_path_buf(), source };
+    let err = |source| OutputError {
+        path: dir.to_path_buf(),
+        source,
+    };
     if dir.exists() {
         if !replace {
-            return Err(err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, "it exists already (use --force to replace it)")));
+            return Err(err(std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "it exists already (use --force to replace it)",
+            )));
         }
         std::fs::remove_dir_all(dir).map_err(err)?;
     }
@@ -67,8 +76,18 @@ pub fn publish(stage: &Path, dir: &Path, replace: bool) -> Result<(), OutputErro
 }
 
 /// Write the rows and their summary (shared by batch and merge).
-pub fn write_rows(stage: &Path, rows: &[RunRow], manifest: &Manifest) -> Result<BatchSummary, OutputError> {
-    let summary = summarise(rows, &manifest.methods, &manifest.baseline, manifest.runs, manifest.seed);
+pub fn write_rows(
+    stage: &Path,
+    rows: &[RunRow],
+    manifest: &Manifest,
+) -> Result<BatchSummary, OutputError> {
+    let summary = summarise(
+        rows,
+        &manifest.methods,
+        &manifest.baseline,
+        manifest.runs,
+        manifest.seed,
+    );
     let mut value = serde_json::to_value(&summary).expect("plain data");
     value["scenario"] = serde_json::to_value(&manifest.scenario).expect("plain data");
     write_atomic(&stage.join("runs.csv"), &csv_bytes(rows))?;
@@ -87,18 +106,33 @@ pub fn write_batch_dir(
 ) -> Result<BatchSummary, OutputError> {
     let stage = staging(dir);
     if stage.exists() {
-        std::fs::remove_dir_all(&stage).map_err(|source| OutputError { path: stage.clone(), source })?;
+        std::fs::remove_dir_all(&stage).map_err(|source| OutputError {
+            path: stage.clone(),
+            source,
+        })?;
     }
     let rows: Vec<RunRow> = results.iter().map(|r| r.row.clone()).collect();
     let summary = write_rows(&stage, &rows, manifest)?;
-    let timings: Vec<TimingRow> =
-        results.iter().map(|r| TimingRow { world: r.row.world, method: &r.row.method, wall_ms: r.wall_ms }).collect();
+    let timings: Vec<TimingRow> = results
+        .iter()
+        .map(|r| TimingRow {
+            world: r.row.world,
+            method: &r.row.method,
+            wall_ms: r.wall_ms,
+        })
+        .collect();
     write_atomic(&stage.join("timings.csv"), &csv_bytes(&timings))?;
     if spec.steps {
         let long: Vec<LongStepRow> = results
             .iter()
             .filter_map(|r| r.output.as_ref().map(|o| (r, o)))
-            .flat_map(|(r, o)| o.record.steps.iter().map(move |s| LongStepRow { world: r.row.world, method: &r.row.method, step: s }))
+            .flat_map(|(r, o)| {
+                o.record.steps.iter().map(move |s| LongStepRow {
+                    world: r.row.world,
+                    method: &r.row.method,
+                    step: s,
+                })
+            })
             .collect();
         write_atomic(&stage.join("steps.csv"), &csv_bytes(&long))?;
     }

@@ -18,7 +18,9 @@ pub struct Vary {
 impl Vary {
     /// Parse `PATH=V1,V2,...` (values in parentheses may contain commas: `(20,50),(10,30)`).
     pub fn parse(s: &str) -> Result<Self, String> {
-        let (path, vals) = s.split_once('=').ok_or_else(|| format!("--vary {s:?}: expected PATH=V1,V2,..."))?;
+        let (path, vals) = s
+            .split_once('=')
+            .ok_or_else(|| format!("--vary {s:?}: expected PATH=V1,V2,..."))?;
         let mut values = Vec::new();
         let (mut depth, mut cur) = (0i32, String::new());
         for ch in vals.chars() {
@@ -34,11 +36,18 @@ impl Vary {
             }
         }
         values.push(cur);
-        let values: Vec<String> = values.into_iter().map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
+        let values: Vec<String> = values
+            .into_iter()
+            .map(|v| v.trim().to_string())
+            .filter(|v| !v.is_empty())
+            .collect();
         if values.is_empty() {
             return Err(format!("--vary {s:?}: no values"));
         }
-        Ok(Self { path: path.trim().to_string(), values })
+        Ok(Self {
+            path: path.trim().to_string(),
+            values,
+        })
     }
 }
 
@@ -48,7 +57,11 @@ pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
     for v in varies {
         out = out
             .into_iter()
-            .flat_map(|c| v.values.iter().map(move |x| [c.clone(), vec![format!("{}={x}", v.path)]].concat()))
+            .flat_map(|c| {
+                v.values
+                    .iter()
+                    .map(move |x| [c.clone(), vec![format!("{}={x}", v.path)]].concat())
+            })
             .collect();
     }
     out
@@ -87,38 +100,79 @@ pub fn run_sweep(
     let mut points = Vec::new();
     for settings in combinations(varies) {
         let scenario: Scenario = apply_sets(base.scenario.clone(), &settings, file)?;
-        let spec = BatchSpec { scenario, ..base.clone() };
-        let rows: Vec<RunRow> = run_batch(&spec, progress)?.into_iter().map(|r| r.row).collect();
+        let spec = BatchSpec {
+            scenario,
+            ..base.clone()
+        };
+        let rows: Vec<RunRow> = run_batch(&spec, progress)?
+            .into_iter()
+            .map(|r| r.row)
+            .collect();
         let summary = summarise(&rows, &methods, baseline, base.runs, base.seed);
-        points.push(SweepPoint { settings, summary, rows });
+        points.push(SweepPoint {
+            settings,
+            summary,
+            rows,
+        });
     }
     Ok(points)
 }
 
 /// `sweep.csv`: one row per combination and method.
 pub fn sweep_csv(varies: &[Vary], points: &[SweepPoint]) -> Vec<u8> {
-    let metrics = ["captured", "coverage", "tpm_search_rate", "steps", "incursions", "lost"];
+    let metrics = [
+        "captured",
+        "coverage",
+        "tpm_search_rate",
+        "steps",
+        "incursions",
+        "lost",
+    ];
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = varies.iter().map(|v| v.path.clone()).collect();
     header.extend(["method".into(), "runs".into()]);
     for m in metrics {
-        header.extend([format!("{m}_mean"), format!("{m}_ci_low"), format!("{m}_ci_high")]);
+        header.extend([
+            format!("{m}_mean"),
+            format!("{m}_ci_low"),
+            format!("{m}_ci_high"),
+        ]);
     }
     for m in ["captured", "coverage", "tpm_search_rate"] {
-        header.extend([format!("{m}_improvement_pct"), format!("{m}_diff"), format!("{m}_diff_ci_low"), format!("{m}_diff_ci_high"), format!("{m}_p")]);
+        header.extend([
+            format!("{m}_improvement_pct"),
+            format!("{m}_diff"),
+            format!("{m}_diff_ci_low"),
+            format!("{m}_diff_ci_high"),
+            format!("{m}_p"),
+        ]);
     }
     w.write_record(&header).expect("memory");
     for p in points {
         for (method, per) in &p.summary.methods {
-            let mut rec: Vec<String> = p.settings.iter().map(|s| s.split_once('=').map_or("", |x| x.1).to_string()).collect();
+            let mut rec: Vec<String> = p
+                .settings
+                .iter()
+                .map(|s| s.split_once('=').map_or("", |x| x.1).to_string())
+                .collect();
             rec.extend([method.clone(), p.summary.runs.to_string()]);
             for m in metrics {
                 let s = &per[m];
-                rec.extend([s.mean.to_string(), s.ci95[0].to_string(), s.ci95[1].to_string()]);
+                rec.extend([
+                    s.mean.to_string(),
+                    s.ci95[0].to_string(),
+                    s.ci95[1].to_string(),
+                ]);
             }
             for m in ["captured", "coverage", "tpm_search_rate"] {
                 match p.summary.comparisons.get(method).and_then(|c| c.get(m)) {
-                    Some(c) => rec.extend([c.improvement_pct.to_string(), c.mean_diff.to_string(), c.ci95[0].to_string(), c.ci95[1].to_string(), c.p_value.to_string()]),
+                    Some(c) => rec.extend([
+                        c.improvement_pct.to_string(),
+                        c.mean_diff.to_string(),
+                        c.ci95[0].to_string(),
+                        c.ci95[1].to_string(),
+                        c.p_value.to_string(),
+                    ]),
                     None => rec.extend(std::iter::repeat_n(String::new(), 5)),
                 }
             }

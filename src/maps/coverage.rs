@@ -13,7 +13,11 @@ pub struct CoverageMap {
 impl CoverageMap {
     /// An unsearched map of `cells` cells.
     pub fn new(cells: usize) -> Self {
-        Self { bits: vec![0; cells.div_ceil(64)], count: 0, cells: cells as u64 }
+        Self {
+            bits: vec![0; cells.div_ceil(64)],
+            count: 0,
+            cells: cells as u64,
+        }
     }
 
     /// Mark cells `start .. start + n` searched.
@@ -24,7 +28,11 @@ impl CoverageMap {
             let word = i / 64;
             let lo = i % 64;
             let hi = (end - word * 64).min(64);
-            let mask = if hi - lo == 64 { u64::MAX } else { ((1u64 << (hi - lo)) - 1) << lo };
+            let mask = if hi - lo == 64 {
+                u64::MAX
+            } else {
+                ((1u64 << (hi - lo)) - 1) << lo
+            };
             let w = &mut self.bits[word];
             self.count += u64::from((mask & !*w).count_ones());
             *w |= mask;

@@ -47,7 +47,11 @@ impl SensorKernel {
                 continue;
             }
             let half = (rem.sqrt() + 1e-9).floor() as i32;
-            rows.push(KernelRow { dy, half, start: log_p.len() });
+            rows.push(KernelRow {
+                dy,
+                half,
+                start: log_p.len(),
+            });
             for dx in -half..=half {
                 let d = f64::from(dx * dx + dy * dy).sqrt();
                 let fp = search_factor(lambda_p, d, r);
@@ -56,7 +60,13 @@ impl SensorKernel {
                 aco.push(search_factor(lambda_aco, d, r) as f32);
             }
         }
-        Self { rows, log_p, removed_p, aco, radius: r }
+        Self {
+            rows,
+            log_p,
+            removed_p,
+            aco,
+            radius: r,
+        }
     }
 
     /// Number of cells in the disc.
@@ -72,7 +82,14 @@ impl SensorKernel {
     /// Visit the on-map part of the disc centred at cell (cx, cy): `f(row_base, x0, k0, n)`, where
     /// map cells `row_base + x0 .. + n` pair with kernel entries `k0 .. k0 + n`.
     #[inline]
-    pub fn for_each_span(&self, width: u32, height: u32, cx: i32, cy: i32, mut f: impl FnMut(usize, usize, usize, usize)) {
+    pub fn for_each_span(
+        &self,
+        width: u32,
+        height: u32,
+        cx: i32,
+        cy: i32,
+        mut f: impl FnMut(usize, usize, usize, usize),
+    ) {
         for row in &self.rows {
             let y = cy + row.dy;
             if y < 0 || y >= height as i32 {
@@ -84,7 +101,12 @@ impl SensorKernel {
                 continue;
             }
             let k0 = row.start + (x0 - (cx - row.half)) as usize;
-            f(y as usize * width as usize, x0 as usize, k0, (x1 - x0 + 1) as usize);
+            f(
+                y as usize * width as usize,
+                x0 as usize,
+                k0,
+                (x1 - x0 + 1) as usize,
+            );
         }
     }
 }

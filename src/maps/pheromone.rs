@@ -21,7 +21,13 @@ impl PheromoneMap {
     /// A map of `cells` cells at (aco_min + aco_max) / 2, as at the start of the mission.
     pub fn new(cells: usize, min: f64, max: f64, rise: f64) -> Self {
         let init = ((min + max) / 2.0) as f32;
-        Self { value: vec![init; cells], last: vec![0; cells], min: min as f32, max: max as f32, rise: rise as f32 }
+        Self {
+            value: vec![init; cells],
+            last: vec![0; cells],
+            min: min as f32,
+            max: max as f32,
+            rise: rise as f32,
+        }
     }
 
     /// Aco of cell `i` at step `k` (the rise of steps `last+1 ..= k` included).

@@ -47,7 +47,11 @@ pub fn observations(world: &WorldSpec, p: &Params) -> Vec<Vec<Observation>> {
                 .map(|j| {
                     let t = -f64::from(p.n_scan - 1 - j) * p.tau_scan;
                     let v = orbit.velocity(t);
-                    Observation { pos: orbit.position(t), speed: v.length(), heading: libm::atan2(v.y, v.x) }
+                    Observation {
+                        pos: orbit.position(t),
+                        speed: v.length(),
+                        heading: libm::atan2(v.y, v.x),
+                    }
                 })
                 .collect()
         })
@@ -72,7 +76,14 @@ impl Density {
     fn new(mean: DVec2, cov: Covariance, width: u32, height: u32) -> Self {
         let det = cov.xx * cov.yy - cov.xy * cov.xy;
         let (a, b, c) = (cov.yy / det, -cov.xy / det, cov.xx / det);
-        let mut d = Self { mean, a, b, c, log_z: 0.0, log_const: -libm::log(std::f64::consts::TAU * det.sqrt()) };
+        let mut d = Self {
+            mean,
+            a,
+            b,
+            c,
+            log_z: 0.0,
+            log_const: -libm::log(std::f64::consts::TAU * det.sqrt()),
+        };
         // Normalise over the map: sum exp(-Q/2) over the window where Q/2 <= NORM_CUTOFF.
         let hx = (2.0 * NORM_CUTOFF * cov.xx).sqrt();
         let hy = (2.0 * NORM_CUTOFF * cov.yy).sqrt();
@@ -129,14 +140,21 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
                     *t = d.log_kernel(x, y) - d.log_z;
                     max = max.max(*t);
                 }
-                let s: f64 = terms.iter().filter(|&&t| t > max - LSE_CUTOFF).map(|&t| libm::exp(t - max)).sum();
+                let s: f64 = terms
+                    .iter()
+                    .filter(|&&t| t > max - LSE_CUTOFF)
+                    .map(|&t| libm::exp(t - max))
+                    .sum();
                 *cell = (max + libm::log(s) - log_n) as f32;
             } else {
                 // Literal: linear densities with their continuous constant, normalised by the
                 // linear sum over the map; exp underflows to 0 far out.
                 let s: f64 = dens
                     .iter()
-                    .map(|d| libm::exp(d.log_kernel(x, y) + d.log_const) / libm::exp(d.log_z + d.log_const))
+                    .map(|d| {
+                        libm::exp(d.log_kernel(x, y) + d.log_const)
+                            / libm::exp(d.log_z + d.log_const)
+                    })
                     .sum();
                 *cell = (libm::log(s) - log_n) as f32;
             }
@@ -166,8 +184,19 @@ impl ProbabilityMap {
     /// Start a mission from an initial log map.
     pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
         let sum0: f64 = log_p.iter().map(|&l| libm::exp(f64::from(l))).sum();
-        let negligible = if sum0 > 0.0 { (libm::log(sum0) - NEGLIGIBLE_SHARE) as f32 } else { f32::INFINITY };
-        Self { width, height, log_p, sum: sum0, sum0, negligible }
+        let negligible = if sum0 > 0.0 {
+            (libm::log(sum0) - NEGLIGIBLE_SHARE) as f32
+        } else {
+            f32::INFINITY
+        };
+        Self {
+            width,
+            height,
+            log_p,
+            sum: sum0,
+            sum0,
+            negligible,
+        }
     }
 
     /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
@@ -188,6 +217,10 @@ impl ProbabilityMap {
 
     /// r_TPM, eq. (17): 1 - sum P(k) / sum P(0).
     pub fn search_rate(&self) -> f64 {
-        if self.sum0 > 0.0 { 1.0 - self.sum / self.sum0 } else { 0.0 }
+        if self.sum0 > 0.0 {
+            1.0 - self.sum / self.sum0
+        } else {
+            0.0
+        }
     }
 }

@@ -39,14 +39,22 @@ pub struct Covariance {
 impl Covariance {
     /// The covariance of eq. (6): sigma_x, sigma_y and the correlation rho.
     pub fn from_sigmas(sx: f64, sy: f64, rho: f64) -> Self {
-        Self { xx: sx * sx, xy: rho * sx * sy, yy: sy * sy }
+        Self {
+            xx: sx * sx,
+            xy: rho * sx * sy,
+            yy: sy * sy,
+        }
     }
 
     /// Standard deviations `along` and `cross` a principal axis at angle `theta`.
     pub fn along(theta: f64, along: f64, cross: f64) -> Self {
         let (s, c) = (libm::sin(theta), libm::cos(theta));
         let (a2, c2) = (along * along, cross * cross);
-        Self { xx: a2 * c * c + c2 * s * s, xy: (a2 - c2) * s * c, yy: a2 * s * s + c2 * c * c }
+        Self {
+            xx: a2 * c * c + c2 * s * s,
+            xy: (a2 - c2) * s * c,
+            yy: a2 * s * s + c2 * c * c,
+        }
     }
 
     /// Eigenvalues, smaller first.
@@ -102,5 +110,9 @@ pub fn find(name: &str) -> Option<&'static dyn PriorMethod> {
 
 /// The valid names, comma separated.
 pub fn names() -> String {
-    METHODS.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+    METHODS
+        .iter()
+        .map(|m| m.name())
+        .collect::<Vec<_>>()
+        .join(", ")
 }

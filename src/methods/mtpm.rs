@@ -20,7 +20,11 @@ pub fn mtpm_sigmas(delta: f64, theta: f64) -> (f64, f64) {
 /// (theta taken in [-pi, pi), so theta = pi counts as -pi).
 pub fn rho_sign(theta: f64) -> f64 {
     let t = (theta + PI).rem_euclid(2.0 * PI) - PI;
-    if (0.0..=FRAC_PI_2).contains(&t) || (-PI..=-FRAC_PI_2).contains(&t) { 1.0 } else { -1.0 }
+    if (0.0..=FRAC_PI_2).contains(&t) || (-PI..=-FRAC_PI_2).contains(&t) {
+        1.0
+    } else {
+        -1.0
+    }
 }
 
 impl PriorMethod for Mtpm {

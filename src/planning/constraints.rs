@@ -36,7 +36,10 @@ pub struct ConstraintInput<'a> {
 
 /// Smallest distance from `p` to an obstacle boundary.
 pub fn clearance(obstacles: &[Obstacle], p: DVec2) -> f64 {
-    obstacles.iter().map(|o| o.boundary_distance(p)).fold(f64::INFINITY, f64::min)
+    obstacles
+        .iter()
+        .map(|o| o.boundary_distance(p))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// S_op for a UAV at `cell` heading `heading` (eq. 2): within phi_max of the heading (S_p), on the
@@ -67,7 +70,10 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
             .iter()
             .copied()
             .max_by(|a, b| {
-                let (ca, cb) = (clearance(c.obstacles, centre(cell + *a)), clearance(c.obstacles, centre(cell + *b)));
+                let (ca, cb) = (
+                    clearance(c.obstacles, centre(cell + *a)),
+                    clearance(c.obstacles, centre(cell + *b)),
+                );
                 ca.total_cmp(&cb).then(turn(*b).total_cmp(&turn(*a)))
             })
             .expect("non-empty");

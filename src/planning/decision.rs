@@ -24,7 +24,10 @@ pub enum DecisionKind {
 /// heading, then to neighbour order.
 pub fn apf_choice(options: &[IVec2], force: DVec2, heading: f64) -> IVec2 {
     let mut best = options[0];
-    let mut key = (angle_to(best, force), angle_between(move_angle(best), heading));
+    let mut key = (
+        angle_to(best, force),
+        angle_between(move_angle(best), heading),
+    );
     for &d in &options[1..] {
         let k = (angle_to(d, force), angle_between(move_angle(d), heading));
         if k.0 < key.0 - ANGLE_EPS || (k.0 <= key.0 + ANGLE_EPS && k.1 < key.1 - ANGLE_EPS) {
@@ -65,7 +68,9 @@ pub fn roulette_pick(log_w: &[f64], u: f64) -> Option<usize> {
 pub fn straightest(options: &[IVec2], heading: f64) -> IVec2 {
     let mut best = options[0];
     for &d in &options[1..] {
-        if angle_between(move_angle(d), heading) < angle_between(move_angle(best), heading) - ANGLE_EPS {
+        if angle_between(move_angle(d), heading)
+            < angle_between(move_angle(best), heading) - ANGLE_EPS
+        {
             best = d;
         }
     }
@@ -76,5 +81,8 @@ pub fn straightest(options: &[IVec2], heading: f64) -> IVec2 {
 /// (lookahead 1 is the paper's rule: the neighbour itself).
 pub fn scored_cell(cell: IVec2, d: IVec2, lookahead: u32, width: u32, height: u32) -> IVec2 {
     let c = cell + d * lookahead as i32;
-    IVec2::new(c.x.clamp(0, width as i32 - 1), c.y.clamp(0, height as i32 - 1))
+    IVec2::new(
+        c.x.clamp(0, width as i32 - 1),
+        c.y.clamp(0, height as i32 - 1),
+    )
 }

@@ -62,7 +62,11 @@ impl FreeMask {
                 }
             }
         }
-        Self { width: world.width, height: world.height, free }
+        Self {
+            width: world.width,
+            height: world.height,
+            free,
+        }
     }
 
     /// The cell index containing point `p`, if it is on the map.
@@ -99,7 +103,10 @@ pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
     for p in from {
         if let Some(i) = mask.index_of(*p).filter(|&i| mask.free[i]) {
             seen[i] = true;
-            stack.push(IVec2::new((i % mask.width as usize) as i32, (i / mask.width as usize) as i32));
+            stack.push(IVec2::new(
+                (i % mask.width as usize) as i32,
+                (i / mask.width as usize) as i32,
+            ));
         }
     }
     while let Some(c) = stack.pop() {
@@ -163,7 +170,11 @@ impl GeodesicField {
                 if both_free && mask.cuts_corner(c, dir) {
                     continue;
                 }
-                let len = if dir.x != 0 && dir.y != 0 { DIAG } else { ORTHO };
+                let len = if dir.x != 0 && dir.y != 0 {
+                    DIAG
+                } else {
+                    ORTHO
+                };
                 let cost = if both_free { len } else { len * BLOCKED_FACTOR };
                 let nd = d + cost;
                 if nd < best[j] {
@@ -173,7 +184,12 @@ impl GeodesicField {
             }
         }
         let dist = best.iter().map(|&b| (b as f64 / SCALE) as f32).collect();
-        Self { width: mask.width, height: mask.height, dist, mask }
+        Self {
+            width: mask.width,
+            height: mask.height,
+            dist,
+            mask,
+        }
     }
 
     /// G at a cell.
@@ -202,7 +218,11 @@ impl GeodesicField {
             if g >= here {
                 continue;
             }
-            let len = if dir.x != 0 && dir.y != 0 { DIAG } else { ORTHO };
+            let len = if dir.x != 0 && dir.y != 0 {
+                DIAG
+            } else {
+                ORTHO
+            };
             let cost = (if both_free { len } else { len * BLOCKED_FACTOR }) as f64 / SCALE;
             if best.is_none_or(|(b, _)| g + cost < b) {
                 best = Some((g + cost, dir));

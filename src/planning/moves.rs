@@ -14,7 +14,11 @@ pub fn move_angle(d: IVec2) -> f64 {
 /// Length of a move: 1 or sqrt 2 (Table 1's speed [1, sqrt 2]).
 #[inline]
 pub fn move_length(d: IVec2) -> f64 {
-    if d.x != 0 && d.y != 0 { std::f64::consts::SQRT_2 } else { 1.0 }
+    if d.x != 0 && d.y != 0 {
+        std::f64::consts::SQRT_2
+    } else {
+        1.0
+    }
 }
 
 /// The unsigned angle between two directions, in [0, pi].

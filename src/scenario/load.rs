@@ -48,9 +48,19 @@ impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Io { path, source } => {
-                write!(f, "{}: cannot read the scenario file: {source}", path.display())
+                write!(
+                    f,
+                    "{}: cannot read the scenario file: {source}",
+                    path.display()
+                )
             }
-            Self::Syntax { path, line, col, message, source_line } => {
+            Self::Syntax {
+                path,
+                line,
+                col,
+                message,
+                source_line,
+            } => {
                 writeln!(f, "{}:{line}:{col}: {message}", path.display())?;
                 writeln!(f, "{line:>5} | {source_line}")?;
                 write!(f, "      | {}^", " ".repeat(col.saturating_sub(1)))
@@ -104,12 +114,17 @@ pub(crate) fn check(
             p.position = super::validate::locate(text, &p.path);
         }
     }
-    Err(ScenarioError::Invalid { path: path.to_path_buf(), problems })
+    Err(ScenarioError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    })
 }
 
 /// Read, parse and validate a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| ScenarioError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse_scenario(&text, path)
 }

@@ -98,7 +98,12 @@ pub struct MapSpec {
 
 impl Default for MapSpec {
     fn default() -> Self {
-        Self { width: 1000, height: 1000, cell_km: 0.2, step_s: 5.0 }
+        Self {
+            width: 1000,
+            height: 1000,
+            cell_km: 0.2,
+            step_s: 5.0,
+        }
     }
 }
 
@@ -169,7 +174,11 @@ pub struct SensingSpec {
 
 impl Default for SensingSpec {
     fn default() -> Self {
-        Self { r_uav: 50.0, r_atk: 5.0, lambda_p: 0.1 }
+        Self {
+            r_uav: 50.0,
+            r_atk: 5.0,
+            lambda_p: 0.1,
+        }
     }
 }
 
@@ -189,7 +198,12 @@ pub struct PheromoneSpec {
 
 impl Default for PheromoneSpec {
     fn default() -> Self {
-        Self { min: 0.1, max: 1.0, rise: 0.0005, lambda: 0.1 }
+        Self {
+            min: 0.1,
+            max: 1.0,
+            rise: 0.0005,
+            lambda: 0.1,
+        }
     }
 }
 
@@ -217,7 +231,12 @@ pub struct DecisionSpec {
 
 impl Default for DecisionSpec {
     fn default() -> Self {
-        Self { alpha: 1.0, beta: 1.0, lookahead: 1, hard_constraints: None }
+        Self {
+            alpha: 1.0,
+            beta: 1.0,
+            lookahead: 1,
+            hard_constraints: None,
+        }
     }
 }
 

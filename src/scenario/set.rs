@@ -9,13 +9,20 @@ use std::path::Path;
 /// `PATH` is the dotted field path (`uavs.count`, `world.targets`: the variant of an enum such as
 /// `world: generated(..)` is stepped through). `VALUE` is JSON or RON-like (`8`, `0.3`, `true`,
 /// `(20, 50)`, `tpm`, `literal`).
-pub fn apply_sets(scenario: Scenario, sets: &[String], file: &Path) -> Result<Scenario, ScenarioError> {
+pub fn apply_sets(
+    scenario: Scenario,
+    sets: &[String],
+    file: &Path,
+) -> Result<Scenario, ScenarioError> {
     if sets.is_empty() {
         return Ok(scenario);
     }
     let mut root = serde_json::to_value(&scenario).expect("a scenario always serialises");
     for arg in sets {
-        let err = |message: String| ScenarioError::Set { arg: arg.clone(), message };
+        let err = |message: String| ScenarioError::Set {
+            arg: arg.clone(),
+            message,
+        };
         let (path, raw) = arg
             .split_once('=')
             .ok_or_else(|| err("expected PATH=VALUE, e.g. uavs.count=8".into()))?;
@@ -30,7 +37,11 @@ pub fn apply_sets(scenario: Scenario, sets: &[String], file: &Path) -> Result<Sc
     super::load::check(scenario, None, file).map_err(|e| match e {
         ScenarioError::Invalid { problems, .. } => ScenarioError::Set {
             arg: sets.join(" "),
-            message: problems.iter().map(|p| format!("{}: {}", p.path, p.message)).collect::<Vec<_>>().join("; "),
+            message: problems
+                .iter()
+                .map(|p| format!("{}: {}", p.path, p.message))
+                .collect::<Vec<_>>()
+                .join("; "),
         },
         other => other,
     })
@@ -45,7 +56,8 @@ fn navigate<'a>(mut at: &'a mut Value, path: &str) -> Result<&'a mut Value, Stri
             return Err(format!("{seg:?} is below a value that has no fields"));
         };
         // Step through an externally tagged enum variant such as {"generated": {...}}.
-        let through = !map.contains_key(seg) && map.len() == 1 && map.values().all(Value::is_object);
+        let through =
+            !map.contains_key(seg) && map.len() == 1 && map.values().all(Value::is_object);
         let map = if through {
             match map.values_mut().next() {
                 Some(Value::Object(inner)) => inner,
@@ -56,7 +68,10 @@ fn navigate<'a>(mut at: &'a mut Value, path: &str) -> Result<&'a mut Value, Stri
         };
         if !map.contains_key(seg) {
             let valid: Vec<&str> = map.keys().map(String::as_str).collect();
-            return Err(format!("no field {seg:?} here; valid fields: {}", valid.join(", ")));
+            return Err(format!(
+                "no field {seg:?} here; valid fields: {}",
+                valid.join(", ")
+            ));
         }
         at = map.get_mut(seg).expect("checked");
     }

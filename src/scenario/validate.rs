@@ -22,7 +22,12 @@ impl Problem {
     /// `file:line:col: path: message`.
     pub fn display_in(&self, file: &Path) -> String {
         match self.position {
-            Some((l, c)) => format!("{}:{l}:{c}: {}: {}", file.display(), self.path, self.message),
+            Some((l, c)) => format!(
+                "{}:{l}:{c}: {}: {}",
+                file.display(),
+                self.path,
+                self.message
+            ),
             None => format!("{}: {}", self.path, self.message),
         }
     }
@@ -32,7 +37,11 @@ struct Checker(Vec<Problem>);
 
 impl Checker {
     fn fail(&mut self, path: &str, message: String) {
-        self.0.push(Problem { path: path.into(), message, position: None });
+        self.0.push(Problem {
+            path: path.into(),
+            message,
+            position: None,
+        });
     }
     fn finite(&mut self, path: &str, v: f64) -> bool {
         if v.is_finite() {
@@ -64,7 +73,10 @@ impl Checker {
     }
     fn range(&mut self, path: &str, r: (f64, f64)) {
         if self.finite(path, r.0) && self.finite(path, r.1) && !(0.0 < r.0 && r.0 <= r.1) {
-            self.fail(path, format!("must be (low, high) with 0 < low <= high, got {r:?}"));
+            self.fail(
+                path,
+                format!("must be (low, high) with 0 < low <= high, got {r:?}"),
+            );
         }
     }
 }
@@ -77,13 +89,23 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.count("map.height", s.map.height.into(), 8, 100_000);
     let cells = u64::from(s.map.width) * u64::from(s.map.height);
     if cells > MAX_CELLS {
-        c.fail("map.width", format!("map of {cells} cells is too large (at most {MAX_CELLS})"));
+        c.fail(
+            "map.width",
+            format!("map of {cells} cells is too large (at most {MAX_CELLS})"),
+        );
     }
     c.positive("map.cell_km", s.map.cell_km);
     c.positive("map.step_s", s.map.step_s);
     c.count("max_steps", s.max_steps.into(), 1, 10_000_000);
     if crate::methods::find(&s.method).is_none() {
-        c.fail("method", format!("unknown method {:?}; valid: {}", s.method, crate::methods::names()));
+        c.fail(
+            "method",
+            format!(
+                "unknown method {:?}; valid: {}",
+                s.method,
+                crate::methods::names()
+            ),
+        );
     }
     let u = &s.uavs;
     c.count("uavs.count", u.count.into(), 1, 4096);
@@ -92,13 +114,22 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.positive("uavs.r_safe", u.r_safe);
     c.positive("uavs.r_rep", u.r_rep);
     if u.r_safe.is_finite() && u.r_rep.is_finite() && u.r_safe >= u.r_rep {
-        c.fail("uavs.r_rep", format!("must be > uavs.r_safe ({}), got {}", u.r_safe, u.r_rep));
+        c.fail(
+            "uavs.r_rep",
+            format!("must be > uavs.r_safe ({}), got {}", u.r_safe, u.r_rep),
+        );
     }
     c.non_negative("uavs.lambda_e", u.lambda_e);
     if let Some(r) = u.e_reserve {
         c.non_negative("uavs.e_reserve", r);
     }
-    c.within("uavs.land_radius", u.land_radius, 1.0, f64::MAX, "[1, inf) (a cell's diagonal step)");
+    c.within(
+        "uavs.land_radius",
+        u.land_radius,
+        1.0,
+        f64::MAX,
+        "[1, inf) (a cell's diagonal step)",
+    );
     let se = &s.sensing;
     c.within("sensing.r_uav", se.r_uav, 1.0, 1000.0, "[1, 1000]");
     c.positive("sensing.r_atk", se.r_atk);
@@ -106,7 +137,10 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     let p = &s.pheromone;
     c.positive("pheromone.min", p.min);
     if c.finite("pheromone.max", p.max) && p.max <= p.min {
-        c.fail("pheromone.max", format!("must be > pheromone.min ({}), got {}", p.min, p.max));
+        c.fail(
+            "pheromone.max",
+            format!("must be > pheromone.min ({}), got {}", p.min, p.max),
+        );
     }
     c.non_negative("pheromone.rise", p.rise);
     c.within("pheromone.lambda", p.lambda, 0.0, 0.999, "[0, 0.999]");
@@ -125,8 +159,15 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
         c.fail("airports", "must list at least one airport".into());
     }
     for (i, a) in airports.iter().enumerate() {
-        if !(a.0.is_finite() && a.1.is_finite() && (0.0..=w).contains(&a.0) && (0.0..=h).contains(&a.1)) {
-            c.fail("airports", format!("airport {i} at {a:?} is outside the map [0, {w}] x [0, {h}]"));
+        if !(a.0.is_finite()
+            && a.1.is_finite()
+            && (0.0..=w).contains(&a.0)
+            && (0.0..=h).contains(&a.1))
+        {
+            c.fail(
+                "airports",
+                format!("airport {i} at {a:?} is outside the map [0, {w}] x [0, {h}]"),
+            );
         }
     }
     match &s.world {
@@ -138,7 +179,13 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
             c.range("world.obstacle_radius", g.obstacle_radius);
             c.count("world.max_tries", g.max_tries.into(), 1, 1_000_000);
             if 2.0 * g.target_radius.0 >= w.min(h) {
-                c.fail("world.target_radius", format!("orbits of radius {} cannot fit a {w} x {h} map", g.target_radius.0));
+                c.fail(
+                    "world.target_radius",
+                    format!(
+                        "orbits of radius {} cannot fit a {w} x {h} map",
+                        g.target_radius.0
+                    ),
+                );
             }
         }
         WorldSource::Explicit(e) => {
@@ -148,10 +195,17 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
                 c.positive(&format!("{path}.speed"), t.speed);
                 c.finite(&format!("{path}.phase"), t.phase);
                 let (cx, cy) = t.centre;
-                if c.finite(&format!("{path}.centre"), cx) && c.finite(&format!("{path}.centre"), cy)
-                    && (cx - t.radius.0 < 0.0 || cx + t.radius.0 > w || cy - t.radius.1 < 0.0 || cy + t.radius.1 > h)
+                if c.finite(&format!("{path}.centre"), cx)
+                    && c.finite(&format!("{path}.centre"), cy)
+                    && (cx - t.radius.0 < 0.0
+                        || cx + t.radius.0 > w
+                        || cy - t.radius.1 < 0.0
+                        || cy + t.radius.1 > h)
                 {
-                    c.fail(&format!("{path}.centre"), format!("the orbit must lie inside the {w} x {h} map"));
+                    c.fail(
+                        &format!("{path}.centre"),
+                        format!("the orbit must lie inside the {w} x {h} map"),
+                    );
                 }
             }
             for (i, o) in e.obstacles.iter().enumerate() {
@@ -159,7 +213,8 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
                 c.positive(&format!("{path}.radius"), o.radius);
                 c.finite(&format!("{path}.centre"), o.centre.0 + o.centre.1);
                 for (j, a) in airports.iter().enumerate() {
-                    let dist = ((a.0 - o.centre.0).powi(2) + (a.1 - o.centre.1).powi(2)).sqrt() - o.radius;
+                    let dist =
+                        ((a.0 - o.centre.0).powi(2) + (a.1 - o.centre.1).powi(2)).sqrt() - o.radius;
                     if dist < u.r_safe {
                         c.fail(&format!("{path}.centre"), format!("the obstacle covers airport {j} at {a:?} (it must stay at least r_safe = {} from it)", u.r_safe));
                     }
@@ -174,7 +229,12 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
 pub fn airport_points(s: &Scenario) -> Vec<(f64, f64)> {
     let (w, h) = (s.map.width as f64, s.map.height as f64);
     match &s.airports {
-        Airports::Corners => vec![(0.5, 0.5), (w - 0.5, 0.5), (w - 0.5, h - 0.5), (0.5, h - 0.5)],
+        Airports::Corners => vec![
+            (0.5, 0.5),
+            (w - 0.5, 0.5),
+            (w - 0.5, h - 0.5),
+            (0.5, h - 0.5),
+        ],
         Airports::At(v) => v.clone(),
     }
 }

@@ -28,8 +28,14 @@ pub fn capture(
         }
         if let Some((uav, _)) = flying.iter().find(|(_, q)| q.distance(t.pos) <= p.r_atk) {
             t.captured = Some(mission.step);
-            rec.captures.push(Recorder::event(mission.step, *uav, Some(tid.0), t.pos));
-            out.write(TargetCaptured { target: tid.0, uav: *uav, step: mission.step, pos: t.pos });
+            rec.captures
+                .push(Recorder::event(mission.step, *uav, Some(tid.0), t.pos));
+            out.write(TargetCaptured {
+                target: tid.0,
+                uav: *uav,
+                step: mission.step,
+                pos: t.pos,
+            });
         }
     }
 }

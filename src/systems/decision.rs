@@ -5,7 +5,9 @@ use crate::agents::{Steering, Uav, UavId, UavRng};
 use crate::maps::{PheromoneMap, ProbabilityMap, cell_index};
 use crate::metrics::Recorder;
 use crate::planning::constraints::{CandidateSet, ConstraintInput, candidate_set};
-use crate::planning::decision::{DecisionKind, apf_choice, roulette_pick, scored_cell, straightest};
+use crate::planning::decision::{
+    DecisionKind, apf_choice, roulette_pick, scored_cell, straightest,
+};
 use crate::planning::moves::centre;
 use crate::plugin::Mission;
 use crate::scenario::Params;
@@ -52,9 +54,10 @@ pub fn decide(
         };
         let (next, kind) = match candidate_set(uav.cell, uav.heading, &input) {
             CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
-            CandidateSet::Options(opts) if steer.force.length() > FORCE_EPS => {
-                (apf_choice(&opts, steer.force, uav.heading), DecisionKind::Apf)
-            }
+            CandidateSet::Options(opts) if steer.force.length() > FORCE_EPS => (
+                apf_choice(&opts, steer.force, uav.heading),
+                DecisionKind::Apf,
+            ),
             CandidateSet::Options(opts) => {
                 log_w.clear();
                 log_w.extend(opts.iter().map(|&d| {
@@ -75,7 +78,13 @@ pub fn decide(
 }
 
 /// ln of eq. (14)'s numerator at cell `c`: alpha ln P + beta ln Aco.
-pub fn roulette_log_weight(prob: &ProbabilityMap, aco: &PheromoneMap, p: &Params, c: IVec2, k: u32) -> f64 {
+pub fn roulette_log_weight(
+    prob: &ProbabilityMap,
+    aco: &PheromoneMap,
+    p: &Params,
+    c: IVec2,
+    k: u32,
+) -> f64 {
     let i = cell_index(p.width, c.x, c.y);
     let lp = f64::from(prob.log_p[i]);
     let la = libm::log(f64::from(aco.get(i, k)));

@@ -13,12 +13,11 @@ use glam::DVec2;
 pub fn home_direction(mission: &Mission, p: &Params, cell: glam::IVec2) -> DVec2 {
     let here = centre(cell);
     let world = &mission.prepared.world;
-    if p.switches.return_path == ReturnPath::Geodesic {
-        if let Some(g) = &mission.prepared.geodesic {
-            if let Some(d) = g.descent(cell) {
-                return (d.as_dvec2() / move_length(d)).normalize_or_zero();
-            }
-        }
+    if p.switches.return_path == ReturnPath::Geodesic
+        && let Some(g) = &mission.prepared.geodesic
+        && let Some(d) = g.descent(cell)
+    {
+        return (d.as_dvec2() / move_length(d)).normalize_or_zero();
     }
     let nearest = world
         .airports
@@ -42,7 +41,11 @@ pub fn compute_forces(
         .filter(|(_, u, _)| u.mode.flying())
         .map(|(id, u, _)| (id.0, centre(u.cell)))
         .collect();
-    let free_targets: Vec<DVec2> = targets.iter().filter(|t| t.captured.is_none()).map(|t| t.pos).collect();
+    let free_targets: Vec<DVec2> = targets
+        .iter()
+        .filter(|t| t.captured.is_none())
+        .map(|t| t.pos)
+        .collect();
     let world = &mission.prepared.world;
     let mut others = Vec::with_capacity(flying.len());
     for (id, uav, mut steer) in &mut uavs {
@@ -62,7 +65,8 @@ pub fn compute_forces(
             obstacles: &world.obstacles,
             others: &others,
             targets: &free_targets,
-            edges: (p.switches.edge_repulsion && !returning).then(|| (f64::from(p.width), f64::from(p.height))),
+            edges: (p.switches.edge_repulsion && !returning)
+                .then(|| (f64::from(p.width), f64::from(p.height))),
             home: returning.then(|| home_direction(&mission, &p, uav.cell)),
         };
         steer.force = total_force(&input);

@@ -28,7 +28,10 @@ pub fn record(
         .filter(|(_, u)| u.mode.flying())
         .map(|(_, u)| centre(u.cell))
         .collect();
-    let min_obs = flying.iter().map(|q| world.clearance(*q)).fold(f64::INFINITY, f64::min);
+    let min_obs = flying
+        .iter()
+        .map(|q| world.clearance(*q))
+        .fold(f64::INFINITY, f64::min);
     let mut min_uav = f64::INFINITY;
     for (i, a) in flying.iter().enumerate() {
         for b in &flying[i + 1..] {
@@ -37,7 +40,12 @@ pub fn record(
     }
     let edge = flying
         .iter()
-        .filter(|q| q.x < 1.0 || q.y < 1.0 || q.x > f64::from(p.width) - 1.0 || q.y > f64::from(p.height) - 1.0)
+        .filter(|q| {
+            q.x < 1.0
+                || q.y < 1.0
+                || q.x > f64::from(p.width) - 1.0
+                || q.y > f64::from(p.height) - 1.0
+        })
         .count();
     *m = StepMetrics {
         k,

@@ -10,13 +10,19 @@ use bevy_ecs::prelude::*;
 
 /// The distance home used by S_e: G at the cell, or straight to the nearest airport.
 pub fn distance_home(mission: &Mission, p: &Params, cell: glam::IVec2) -> f64 {
-    if p.switches.return_path == ReturnPath::Geodesic {
-        if let Some(g) = &mission.prepared.geodesic {
-            return g.at(cell);
-        }
+    if p.switches.return_path == ReturnPath::Geodesic
+        && let Some(g) = &mission.prepared.geodesic
+    {
+        return g.at(cell);
     }
     let here = centre(cell);
-    mission.prepared.world.airports.iter().map(|a| a.distance(here)).fold(f64::INFINITY, f64::min)
+    mission
+        .prepared
+        .world
+        .airports
+        .iter()
+        .map(|a| a.distance(here))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Update every UAV's mode, then end the mission when no UAV is flying or waiting, or at
@@ -40,10 +46,18 @@ pub fn update_modes(
         let here = centre(uav.cell);
         match uav.mode {
             UavMode::Returning => {
-                if let Some(a) = airports.iter().position(|a| a.distance(here) <= p.land_radius) {
+                if let Some(a) = airports
+                    .iter()
+                    .position(|a| a.distance(here) <= p.land_radius)
+                {
                     uav.mode = UavMode::Landed;
                     rec.landings.push(Recorder::event(k, id.0, None, here));
-                    landed.write(UavLanded { uav: id.0, step: k, airport: a, resource: uav.resource });
+                    landed.write(UavLanded {
+                        uav: id.0,
+                        step: k,
+                        airport: a,
+                        resource: uav.resource,
+                    });
                     continue;
                 }
             }
@@ -53,11 +67,16 @@ pub fn update_modes(
         if uav.mode.flying() && uav.resource <= 0.0 {
             uav.mode = UavMode::Lost;
             rec.lost.push(Recorder::event(k, id.0, None, here));
-            lost.write(UavLost { uav: id.0, step: k, pos: here });
+            lost.write(UavLost {
+                uav: id.0,
+                step: k,
+                pos: here,
+            });
             continue;
         }
         if uav.mode == UavMode::Searching {
-            let threshold = p.lambda_e * distance_home(&mission, &p, uav.cell) + p.switches.e_reserve;
+            let threshold =
+                p.lambda_e * distance_home(&mission, &p, uav.cell) + p.switches.e_reserve;
             let reason = if all_captured {
                 Some(ReturnReason::AllCaptured)
             } else if uav.resource <= threshold {
@@ -67,13 +86,23 @@ pub fn update_modes(
             };
             if let Some(reason) = reason {
                 uav.mode = UavMode::Returning;
-                returning.write(UavReturning { uav: id.0, step: k, reason, resource: uav.resource });
+                returning.write(UavReturning {
+                    uav: id.0,
+                    step: k,
+                    reason,
+                    resource: uav.resource,
+                });
             }
         }
     }
-    let done = uavs.iter().all(|(_, u)| matches!(u.mode, UavMode::Landed | UavMode::Lost));
+    let done = uavs
+        .iter()
+        .all(|(_, u)| matches!(u.mode, UavMode::Landed | UavMode::Lost));
     if done || k >= p.max_steps {
-        let e = MissionEnded { step: k, timed_out: !done };
+        let e = MissionEnded {
+            step: k,
+            timed_out: !done,
+        };
         mission.ended = Some(e);
         ended.write(e);
     }

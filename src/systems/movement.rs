@@ -18,14 +18,21 @@ pub fn fly(
     mut uavs: Query<(&UavId, &mut Uav, &Steering)>,
 ) {
     for (id, mut uav, steer) in uavs.iter_mut().sort::<&UavId>() {
-        let Some(d) = steer.next.filter(|_| uav.mode.flying()) else { continue };
+        let Some(d) = steer.next.filter(|_| uav.mode.flying()) else {
+            continue;
+        };
         let len = move_length(d);
         if uav.resource + RESOURCE_EPS < len {
             uav.resource = 0.0;
             uav.mode = UavMode::Lost;
             let pos = centre(uav.cell);
-            rec.lost.push(Recorder::event(mission.step, id.0, None, pos));
-            lost.write(UavLost { uav: id.0, step: mission.step, pos });
+            rec.lost
+                .push(Recorder::event(mission.step, id.0, None, pos));
+            lost.write(UavLost {
+                uav: id.0,
+                step: mission.step,
+                pos,
+            });
             continue;
         }
         uav.cell += d;

@@ -26,12 +26,22 @@ pub fn sense(
         if !uav.mode.flying() {
             continue;
         }
-        kernel.for_each_span(p.width, p.height, uav.cell.x, uav.cell.y, |base, x0, k0, n| {
-            let start = base + x0;
-            prob.search_span(start, &kernel.log_p[k0..k0 + n], &kernel.removed_p[k0..k0 + n]);
-            aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
-            cov.mark_span(start, n);
-        });
+        kernel.for_each_span(
+            p.width,
+            p.height,
+            uav.cell.x,
+            uav.cell.y,
+            |base, x0, k0, n| {
+                let start = base + x0;
+                prob.search_span(
+                    start,
+                    &kernel.log_p[k0..k0 + n],
+                    &kernel.removed_p[k0..k0 + n],
+                );
+                aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
+                cov.mark_span(start, n);
+            },
+        );
         let here = centre(uav.cell);
         for mut t in &mut targets {
             if !t.detected && t.pos.distance(here) <= p.r_uav {

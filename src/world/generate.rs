@@ -44,7 +44,10 @@ pub fn build_world(s: &Scenario, seed: u64) -> Result<WorldSpec, GenerateError> 
             obstacles: e
                 .obstacles
                 .iter()
-                .map(|o| Obstacle { centre: DVec2::new(o.centre.0, o.centre.1), radius: o.radius })
+                .map(|o| Obstacle {
+                    centre: DVec2::new(o.centre.0, o.centre.1),
+                    radius: o.radius,
+                })
                 .collect(),
             targets: e
                 .targets
@@ -72,7 +75,10 @@ pub fn build_world(s: &Scenario, seed: u64) -> Result<WorldSpec, GenerateError> 
                     Err(r) => reason = r,
                 }
             }
-            Err(GenerateError { tries: g.max_tries, reason })
+            Err(GenerateError {
+                tries: g.max_tries,
+                reason,
+            })
         }
     }
 }
@@ -91,10 +97,15 @@ fn draw(
                 centre: DVec2::new(rng.random_range(0.0..w), rng.random_range(0.0..h)),
                 radius: uniform(rng, g.obstacle_radius),
             };
-            let clear = world.airports.iter().all(|a| o.boundary_distance(*a) >= p.r_rep);
+            let clear = world
+                .airports
+                .iter()
+                .all(|a| o.boundary_distance(*a) >= p.r_rep);
             clear.then_some(o)
         });
-        world.obstacles.push(ok.ok_or(format!("obstacle {i} kept covering an airport"))?);
+        world
+            .obstacles
+            .push(ok.ok_or(format!("obstacle {i} kept covering an airport"))?);
     }
     for i in 0..g.targets {
         let ok = (0..ITEM_TRIES).find_map(|_| {
@@ -108,10 +119,14 @@ fn draw(
             }
             let centre = DVec2::new(rng.random_range(rx..w - rx), rng.random_range(ry..h - ry));
             let orbit = Orbit::with_speed(centre, rx, ry, speed, phase, clockwise);
-            let clear = orbit.samples(ORBIT_SAMPLES).all(|q| world.clearance(q) >= p.r_safe);
+            let clear = orbit
+                .samples(ORBIT_SAMPLES)
+                .all(|q| world.clearance(q) >= p.r_safe);
             clear.then_some(orbit)
         });
-        world.targets.push(ok.ok_or(format!("target {i} kept crossing an obstacle's R_safe margin"))?);
+        world.targets.push(ok.ok_or(format!(
+            "target {i} kept crossing an obstacle's R_safe margin"
+        ))?);
     }
     if p.switches.connected_check {
         let free = FreeMask::new(&world, p.r_safe);
@@ -128,7 +143,9 @@ fn draw(
                 .filter_map(cell)
                 .any(|c| free.free[c] && !reached[c]);
             if sealed {
-                return Err(format!("target {i}'s orbit is sealed off from the airports"));
+                return Err(format!(
+                    "target {i}'s orbit is sealed off from the airports"
+                ));
             }
         }
     }
@@ -136,5 +153,9 @@ fn draw(
 }
 
 fn uniform(rng: &mut Pcg64Mcg, (lo, hi): (f64, f64)) -> f64 {
-    if hi > lo { rng.random_range(lo..hi) } else { lo }
+    if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    }
 }

@@ -55,6 +55,9 @@ pub struct WorldSpec {
 impl WorldSpec {
     /// Smallest distance from `p` to any obstacle boundary (infinite with no obstacles).
     pub fn clearance(&self, p: DVec2) -> f64 {
-        self.obstacles.iter().map(|o| o.boundary_distance(p)).fold(f64::INFINITY, f64::min)
+        self.obstacles
+            .iter()
+            .map(|o| o.boundary_distance(p))
+            .fold(f64::INFINITY, f64::min)
     }
 }
