@@ -5,7 +5,7 @@ mod run;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
-use swarmsearch::scenario::{Scenario, ScenarioError, apply_sets, parse_scenario};
+use swarmsearch::scenario::{Scenario, ScenarioError, parse_with_sets};
 
 /// Exit status for bad input (usage, unreadable or invalid scenario, unwritable output).
 pub const EXIT_INPUT: i32 = 2;
@@ -69,8 +69,7 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
             }
         }
     };
-    let s = parse_scenario(&text, path)?;
-    apply_sets(s, sets, path)
+    parse_with_sets(&text, path, sets)
 }
 
 /// Parse the command line and run; returns the exit status.

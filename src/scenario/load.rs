@@ -81,6 +81,11 @@ impl std::error::Error for ScenarioError {}
 
 /// Parse scenario text; `path` is used in messages only. Validates the result.
 pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+    check(parse_unchecked(text, path)?, Some(text), path, &[])
+}
+
+/// Parse scenario text (syntax, field names and types) without the range checks.
+pub fn parse_unchecked(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let options = ron::Options::default().with_default_extension(
         ron::extensions::Extensions::IMPLICIT_SOME
             | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
@@ -96,22 +101,30 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
             source_line: text.lines().nth(line - 1).unwrap_or("").to_string(),
         }
     })?;
-    check(scenario, Some(text), path)
+    Ok(scenario)
 }
 
-/// Validate a scenario, locating each problem in `text` when it is given.
-pub(crate) fn check(
+/// Validate a scenario, locating each problem in `text` when it is given. Problems in fields
+/// that `sets` (`PATH=VALUE` overrides) changed are marked as coming from `--set`.
+pub fn check(
     scenario: Scenario,
     text: Option<&str>,
     path: &Path,
+    sets: &[String],
 ) -> Result<Scenario, ScenarioError> {
     let mut problems = validate(&scenario);
     if problems.is_empty() {
         return Ok(scenario);
     }
-    if let Some(text) = text {
-        for p in &mut problems {
-            p.position = super::validate::locate(text, &p.path);
+    for p in &mut problems {
+        let set = sets.iter().find(|s| {
+            s.split_once('=')
+                .is_some_and(|(k, _)| p.path.starts_with(k.trim()))
+        });
+        match (set, text) {
+            (Some(s), _) => p.message = format!("{} (from --set {s})", p.message),
+            (None, Some(text)) => p.position = super::validate::locate(text, &p.path),
+            (None, None) => {}
         }
     }
     Err(ScenarioError::Invalid {
@@ -127,4 +140,16 @@ pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
         source,
     })?;
     parse_scenario(&text, path)
+}
+
+/// Parse `text`, apply `--set` overrides, then validate the result once (so an override can fix
+/// a value the file got wrong, and every problem is reported with its position or its `--set`).
+pub fn parse_with_sets(
+    text: &str,
+    path: &Path,
+    sets: &[String],
+) -> Result<Scenario, ScenarioError> {
+    let s = parse_unchecked(text, path)?;
+    let s = super::set::override_fields(s, sets)?;
+    check(s, Some(text), path, sets)
 }

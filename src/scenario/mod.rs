@@ -9,9 +9,11 @@ mod resolve;
 mod set;
 mod validate;
 
-pub use load::{ScenarioError, load_scenario, parse_scenario};
+pub use load::{
+    ScenarioError, check, load_scenario, parse_scenario, parse_unchecked, parse_with_sets,
+};
 pub use resolve::{Params, ReturnPath, Switches};
-pub use set::apply_sets;
+pub use set::{apply_sets, override_fields};
 pub use validate::{Problem, airport_points};
 
 use serde::{Deserialize, Serialize};

@@ -14,6 +14,12 @@ pub fn apply_sets(
     sets: &[String],
     file: &Path,
 ) -> Result<Scenario, ScenarioError> {
+    let s = override_fields(scenario, sets)?;
+    super::load::check(s, None, file, sets)
+}
+
+/// Apply `PATH=VALUE` overrides in order, checking field names and types but not ranges.
+pub fn override_fields(scenario: Scenario, sets: &[String]) -> Result<Scenario, ScenarioError> {
     if sets.is_empty() {
         return Ok(scenario);
     }
@@ -33,18 +39,7 @@ pub fn apply_sets(
             return Err(err(format!("invalid value {raw:?} for {path}: {e}")));
         }
     }
-    let scenario: Scenario = serde_json::from_value(root).expect("checked above");
-    super::load::check(scenario, None, file).map_err(|e| match e {
-        ScenarioError::Invalid { problems, .. } => ScenarioError::Set {
-            arg: sets.join(" "),
-            message: problems
-                .iter()
-                .map(|p| format!("{}: {}", p.path, p.message))
-                .collect::<Vec<_>>()
-                .join("; "),
-        },
-        other => other,
-    })
+    Ok(serde_json::from_value(root).expect("checked above"))
 }
 
 fn navigate<'a>(mut at: &'a mut Value, path: &str) -> Result<&'a mut Value, String> {

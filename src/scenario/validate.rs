@@ -244,7 +244,10 @@ pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let mut from = 0;
     let mut found = None;
     for seg in path.split('.') {
-        let name = seg.split('[').next().unwrap_or(seg);
+        let (name, index) = match seg.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (seg, None),
+        };
         let mut at = None;
         let mut search = from;
         while let Some(i) = text[search..].find(name) {
@@ -262,6 +265,12 @@ pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
             Some(i) => {
                 from = i + name.len();
                 found = Some(i);
+                if let Some(k) = index {
+                    // Step to the k-th entry of the list: the k-th '(' one level inside its '['.
+                    let entry = nth_entry(&text[from..], k)?;
+                    from += entry;
+                    found = Some(from);
+                }
             }
             None if found.is_some() => continue,
             None => return None,
@@ -271,4 +280,31 @@ pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let line = text[..i].matches('\n').count() + 1;
     let col = i - text[..i].rfind('\n').map_or(0, |n| n + 1) + 1;
     Some((line, col))
+}
+
+/// Byte offset of the `k`-th entry of the first RON list in `text`.
+fn nth_entry(text: &str, k: usize) -> Option<usize> {
+    let open = text.find('[')?;
+    let (mut depth, mut seen) = (0i32, 0usize);
+    for (i, ch) in text[open..].char_indices() {
+        match ch {
+            '[' | '(' => {
+                if depth == 1 && ch == '(' {
+                    if seen == k {
+                        return Some(open + i);
+                    }
+                    seen += 1;
+                }
+                depth += 1;
+            }
+            ']' | ')' => {
+                depth -= 1;
+                if depth == 0 {
+                    return None;
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }
