@@ -81,6 +81,10 @@ pub struct Steering {
     pub next: Option<IVec2>,
     /// Which rule chose it.
     pub kind: DecisionKind,
+    /// Steps the last non-zero force still steers (`decision.apf_hold`).
+    pub hold: u32,
+    /// That force.
+    pub held: DVec2,
 }
 
 /// A moving target on the orbit of eq. (1).

@@ -1,7 +1,7 @@
 //! [`SwarmSearchPlugin`]: the model as a headless Bevy plugin, its schedule and its messages.
 
 use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, UavRng};
-use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
+use crate::maps::{CoverageMap, Crescents, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::methods::PriorMethod;
 use crate::metrics::{Recorder, Recording, StepMetrics};
 use crate::prepared::PreparedWorld;
@@ -177,6 +177,9 @@ impl Plugin for SwarmSearchPlugin {
             .add_message::<MissionEnded>();
         let world = app.world_mut();
         world.insert_resource(SensorKernel::new(p.r_uav, p.lambda_p, p.lambda_aco));
+        if p.scoring == crate::scenario::Scoring::Crescent {
+            world.insert_resource(Crescents::new(p.r_uav));
+        }
         world.insert_resource(ProbabilityMap::new(
             spec.width,
             spec.height,

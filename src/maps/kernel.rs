@@ -110,3 +110,32 @@ impl SensorKernel {
         }
     }
 }
+
+/// For each of the 8 moves, the disc offsets a move newly brings within R_uav: cells at distance
+/// <= R from the destination and > R from the origin (the sensor's leading crescent).
+#[derive(Debug, Clone, Resource)]
+pub struct Crescents {
+    /// Offsets relative to the UAV's current cell, per move in `NEIGHBOURS` order.
+    pub offsets: [Vec<(i32, i32)>; 8],
+}
+
+impl Crescents {
+    /// Build the crescents of a disc of radius `r`.
+    pub fn new(r: f64) -> Self {
+        let ri = r.ceil() as i32 + 1;
+        let offsets = crate::planning::moves::NEIGHBOURS.map(|d| {
+            let mut v = Vec::new();
+            for y in -ri..=ri {
+                for x in -ri..=ri {
+                    let from_dest = f64::from((x - d.x).pow(2) + (y - d.y).pow(2));
+                    let from_here = f64::from(x * x + y * y);
+                    if from_dest <= r * r && from_here > r * r {
+                        v.push((x, y));
+                    }
+                }
+            }
+            v
+        });
+        Self { offsets }
+    }
+}

@@ -7,7 +7,7 @@ pub mod pheromone;
 pub mod probability;
 
 pub use coverage::CoverageMap;
-pub use kernel::SensorKernel;
+pub use kernel::{Crescents, SensorKernel};
 pub use pheromone::PheromoneMap;
 pub use probability::ProbabilityMap;
 

@@ -229,6 +229,12 @@ pub struct DecisionSpec {
     pub lookahead: u32,
     /// S_o and S_u are hard constraints on the candidate set (`None`: profile).
     pub hard_constraints: Option<bool>,
+    /// After an APF step, keep steering by that force for this many further steps when |F| = 0
+    /// (0 = the paper: no hysteresis between APF and roulette).
+    pub apf_hold: u32,
+    /// What the roulette weighs a move by: `cell` (P at the cell, eq. 14) or `crescent` (the
+    /// probability mass the sensor disc newly covers by the move).
+    pub scoring: Scoring,
 }
 
 impl Default for DecisionSpec {
@@ -238,8 +244,22 @@ impl Default for DecisionSpec {
             beta: 1.0,
             lookahead: 1,
             hard_constraints: None,
+            apf_hold: 0,
+            scoring: Scoring::Cell,
         }
     }
+}
+
+/// What the roulette of eq. (14) weighs a candidate move by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scoring {
+    /// P^alpha Aco^beta at the candidate cell (or `lookahead` cells along it): the paper.
+    #[default]
+    Cell,
+    /// (sum of P over the cells the sensor disc newly covers)^alpha Aco^beta: a move is worth
+    /// what it lets the UAV search next.
+    Crescent,
 }
 
 /// Prior observations and the initial probability maps, eqs. (3)-(7).

@@ -1,6 +1,6 @@
 //! Resolving a [`Scenario`] into the flat constants the systems read, with the profile applied.
 
-use super::{Profile, Scenario, WorldSource};
+use super::{Profile, Scenario, Scoring, WorldSource};
 use bevy_ecs::prelude::Resource;
 use serde::{Deserialize, Serialize};
 
@@ -106,6 +106,10 @@ pub struct Params {
     pub beta: f64,
     /// Look-ahead distance of the roulette, cells.
     pub lookahead: u32,
+    /// APF hysteresis, steps.
+    pub apf_hold: u32,
+    /// Roulette scoring.
+    pub scoring: Scoring,
     /// N_scan.
     pub n_scan: u32,
     /// tau_scan.
@@ -147,6 +151,8 @@ impl Params {
             alpha: s.decision.alpha,
             beta: s.decision.beta,
             lookahead: s.decision.lookahead,
+            apf_hold: s.decision.apf_hold,
+            scoring: s.decision.scoring,
             n_scan: s.prior.n_scan,
             tau_scan: s.prior.tau_scan,
             rho_mag: s.prior.rho_mag,

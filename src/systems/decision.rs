@@ -2,7 +2,7 @@
 //! |F| > 0, else eq. (14)'s roulette (MODEL.md section 6). Every UAV decides on the same snapshot.
 
 use crate::agents::{Steering, Uav, UavId, UavRng};
-use crate::maps::{PheromoneMap, ProbabilityMap, cell_index};
+use crate::maps::{Crescents, PheromoneMap, ProbabilityMap, cell_index};
 use crate::metrics::Recorder;
 use crate::planning::constraints::{CandidateSet, ConstraintInput, candidate_set};
 use crate::planning::decision::{
@@ -10,7 +10,7 @@ use crate::planning::decision::{
 };
 use crate::planning::moves::centre;
 use crate::plugin::Mission;
-use crate::scenario::Params;
+use crate::scenario::{Params, Scoring};
 use bevy_ecs::prelude::*;
 use glam::{DVec2, IVec2};
 use rand::RngExt;
@@ -24,6 +24,7 @@ pub fn decide(
     p: Res<Params>,
     prob: Res<ProbabilityMap>,
     aco: Res<PheromoneMap>,
+    crescents: Option<Res<Crescents>>,
     mut rec: ResMut<Recorder>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
@@ -52,6 +53,14 @@ pub fn decide(
             others: &others,
             hard: p.switches.hard_constraints,
         };
+        if steer.force.length() > FORCE_EPS {
+            steer.hold = p.apf_hold;
+            steer.held = steer.force;
+        } else if steer.hold > 0 {
+            // APF hysteresis (`decision.apf_hold`): keep the last force a few steps more.
+            steer.hold -= 1;
+            steer.force = steer.held;
+        }
         let (next, kind) = match candidate_set(uav.cell, uav.heading, &input) {
             CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
             CandidateSet::Options(opts) if steer.force.length() > FORCE_EPS => (
@@ -60,10 +69,18 @@ pub fn decide(
             ),
             CandidateSet::Options(opts) => {
                 log_w.clear();
-                log_w.extend(opts.iter().map(|&d| {
-                    let c = scored_cell(uav.cell, d, p.lookahead, p.width, p.height);
-                    roulette_log_weight(&prob, &aco, &p, c, k)
-                }));
+                log_w.extend(
+                    opts.iter()
+                        .map(|&d| match (p.scoring, crescents.as_deref()) {
+                            (Scoring::Crescent, Some(cr)) => {
+                                crescent_log_weight(&prob, &aco, &p, cr, uav.cell, d, k)
+                            }
+                            _ => {
+                                let c = scored_cell(uav.cell, d, p.lookahead, p.width, p.height);
+                                roulette_log_weight(&prob, &aco, &p, c, k)
+                            }
+                        }),
+                );
                 let u: f64 = rng.0.random();
                 match roulette_pick(&log_w, u) {
                     Some(j) => (opts[j], DecisionKind::Roulette),
@@ -89,5 +106,38 @@ pub fn roulette_log_weight(
     let lp = f64::from(prob.log_p[i]);
     let la = libm::log(f64::from(aco.get(i, k)));
     let a = if p.alpha == 0.0 { 0.0 } else { p.alpha * lp };
+    a + p.beta * la
+}
+
+/// The crescent reading of eq. (14): alpha ln(sum of P over the cells the move newly brings into
+/// the sensor disc) + beta ln Aco(destination). The sum is a log-sum-exp, exact far from the bands.
+pub fn crescent_log_weight(
+    prob: &ProbabilityMap,
+    aco: &PheromoneMap,
+    p: &Params,
+    crescents: &Crescents,
+    cell: IVec2,
+    d: IVec2,
+    k: u32,
+) -> f64 {
+    let dir = crate::planning::moves::NEIGHBOURS
+        .iter()
+        .position(|n| *n == d)
+        .unwrap_or(0);
+    let (w, h) = (p.width as i32, p.height as i32);
+    let cells = crescents.offsets[dir].iter().filter_map(|&(x, y)| {
+        let (cx, cy) = (cell.x + x, cell.y + y);
+        (cx >= 0 && cy >= 0 && cx < w && cy < h)
+            .then(|| f64::from(prob.log_p[cell_index(p.width, cx, cy)]))
+    });
+    let max = cells.clone().fold(f64::NEG_INFINITY, f64::max);
+    let mass = if max == f64::NEG_INFINITY {
+        f64::NEG_INFINITY
+    } else {
+        max + libm::log(cells.map(|l| libm::exp(l - max)).sum::<f64>())
+    };
+    let dest = cell + d;
+    let la = libm::log(f64::from(aco.get(cell_index(p.width, dest.x, dest.y), k)));
+    let a = if p.alpha == 0.0 { 0.0 } else { p.alpha * mass };
     a + p.beta * la
 }
