@@ -686,7 +686,7 @@ fn candidate_set_fallback_clearance_tie_prefers_smaller_turn() {
 }
 
 #[test]
-#[ignore = "bug: src/planning/constraints.rs candidate_set uses Iterator::max_by, which returns the LAST of equal elements, so a full tie goes to the later neighbour, not 'neighbour order' as documented"]
+
 fn candidate_set_fallback_full_tie_goes_to_neighbour_order() {
     // Heading exactly +x: (1,1) and (1,-1) tie in clearance (2.055) and in turn (pi/4).
     // constraints.rs documents "ties to the smallest turn, then neighbour order": (1,1) comes

@@ -287,9 +287,14 @@ fn run_and_write(
 
 /// The main job: the paper's experiment on the embedded scenario.
 pub fn paper() -> Result<(), Failure> {
+    // SWARMSEARCH_PAPER_RUNS shortens the main job (the tests use it); the paper's is 30.
+    let runs = std::env::var("SWARMSEARCH_PAPER_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
     let a = BatchArgs {
         scenario: PathBuf::from("paper"),
-        runs: 30,
+        runs,
         methods: vec!["mtpm".into(), "tpm".into()],
         baseline: "tpm".into(),
         seed: None,
@@ -303,7 +308,9 @@ pub fn paper() -> Result<(), Failure> {
     };
     let (mut spec, manifest) = spec(&a)?;
     spec.shard = None;
-    println!("swarmsearch: the paper's comparison (scenarios/paper.ron, 30 worlds, mtpm vs tpm)");
+    println!(
+        "swarmsearch: the paper's comparison (scenarios/paper.ron, {runs} worlds, mtpm vs tpm)"
+    );
     run_and_write(&spec, &manifest, Path::new("results/paper"), true)?;
     super::report(Path::new("results/paper"))
 }

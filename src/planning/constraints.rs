@@ -66,17 +66,16 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
     }
     if !in_p.is_empty() {
         // Largest clearance; ties to the smallest turn, then neighbour order.
-        let best = in_p
-            .iter()
-            .copied()
-            .max_by(|a, b| {
-                let (ca, cb) = (
-                    clearance(c.obstacles, centre(cell + *a)),
-                    clearance(c.obstacles, centre(cell + *b)),
-                );
-                ca.total_cmp(&cb).then(turn(*b).total_cmp(&turn(*a)))
-            })
-            .expect("non-empty");
+        // (`max_by` would keep the last of equals: a fold keeps the first.)
+        let key = |d: IVec2| (clearance(c.obstacles, centre(cell + d)), -turn(d));
+        let best = in_p[1..].iter().copied().fold(in_p[0], |best, d| {
+            let (kb, kd) = (key(best), key(d));
+            if kd.0.total_cmp(&kb.0).then(kd.1.total_cmp(&kb.1)).is_gt() {
+                d
+            } else {
+                best
+            }
+        });
         return CandidateSet::Fallback(best);
     }
     let best = NEIGHBOURS

@@ -1,0 +1,225 @@
+//! The Monte Carlo batch end to end: independence from --jobs and sharding, merge checks, and the
+//! default command.
+
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_swarmsearch");
+const SMALL: &[&str] = &[
+    "--set",
+    "map.width=240",
+    "--set",
+    "map.height=240",
+    "--set",
+    "uavs.resource=500",
+    "--set",
+    "world.targets=4",
+    "--set",
+    "world.obstacles=5",
+    "--set",
+    "world.target_radius=(15,30)",
+    "--set",
+    "world.obstacle_radius=(10,25)",
+];
+
+fn batch(out: &Path, extra: &[&str]) {
+    let st = Command::new(BIN)
+        .args(["batch", "paper", "--runs", "6", "--no-report", "--out"])
+        .arg(out)
+        .args(SMALL)
+        .args(extra)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .expect("runs");
+    assert!(
+        st.status.success(),
+        "batch failed: {}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn jobs_and_shards_do_not_change_results() {
+    let t = tempfile::tempdir().unwrap();
+    let (a, b) = (t.path().join("j1"), t.path().join("j2"));
+    batch(&a, &["--jobs", "1"]);
+    batch(&b, &["--jobs", "2"]);
+    assert_eq!(read(&a.join("runs.csv")), read(&b.join("runs.csv")));
+    assert_eq!(read(&a.join("summary.json")), read(&b.join("summary.json")));
+    let rows = read(&a.join("runs.csv"));
+    assert_eq!(rows.lines().count(), 1 + 6 * 2, "6 worlds x 2 methods");
+    assert!(
+        rows.lines()
+            .next()
+            .unwrap()
+            .starts_with("world,method,world_seed,steps,timed_out,targets,captured,coverage")
+    );
+
+    let shards: Vec<_> = (1..=3).map(|i| t.path().join(format!("s{i}"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        batch(s, &["--shard", &format!("{}/3", i + 1)]);
+    }
+    let merged = t.path().join("merged");
+    let out = Command::new(BIN)
+        .args(["merge", "--out"])
+        .arg(&merged)
+        .args(&shards)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(read(&a.join("runs.csv")), read(&merged.join("runs.csv")));
+    assert_eq!(
+        read(&a.join("summary.json")),
+        read(&merged.join("summary.json"))
+    );
+
+    // Incomplete: shard 2 missing.
+    let out = Command::new(BIN)
+        .args(["merge", "--out"])
+        .arg(t.path().join("m2"))
+        .arg(&shards[0])
+        .arg(&shards[2])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("2/3") && err.contains("missing"), "{err}");
+    assert!(!t.path().join("m2").exists(), "nothing written on error");
+
+    // Mismatched: a shard of another seed.
+    let other = t.path().join("other");
+    batch(&other, &["--shard", "2/3", "--seed", "99"]);
+    let out = Command::new(BIN)
+        .args(["merge", "--out"])
+        .arg(t.path().join("m3"))
+        .args([&shards[0], &other, &shards[2]])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("seed"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // A shard directory without runs.csv is named.
+    std::fs::remove_file(shards[1].join("runs.csv")).unwrap();
+    let out = Command::new(BIN)
+        .args(["merge", "--out"])
+        .arg(t.path().join("m4"))
+        .args(&shards)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("runs.csv"));
+}
+
+#[test]
+fn a_batch_row_reruns_alone_byte_for_byte() {
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("b");
+    batch(&dir, &["--methods", "tpm,mtpm"]);
+    let rows = read(&dir.join("runs.csv"));
+    let row: Vec<&str> = rows.lines().nth(3).unwrap().split(',').collect();
+    let (method, seed) = (row[1], row[2]);
+    let run = t.path().join("r");
+    let out = Command::new(BIN)
+        .args([
+            "run",
+            "paper",
+            "--no-report",
+            "--method",
+            method,
+            "--seed",
+            seed,
+            "--out",
+        ])
+        .arg(&run)
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&run.join("summary.json"))).unwrap();
+    assert_eq!(summary["steps"].to_string(), row[3]);
+    assert_eq!(summary["captured"].to_string(), row[6]);
+    assert_eq!(summary["coverage"].to_string(), row[7]);
+}
+
+#[test]
+fn existing_output_is_not_overwritten_without_force() {
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("b");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("keep.txt"), "mine").unwrap();
+    let out = Command::new(BIN)
+        .args(["batch", "paper", "--runs", "1", "--out"])
+        .arg(&dir)
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(read(&dir.join("keep.txt")), "mine");
+}
+
+#[test]
+fn the_default_command_runs_the_paper_comparison() {
+    let t = tempfile::tempdir().unwrap();
+    let out = Command::new(BIN)
+        .current_dir(t.path())
+        .env("SWARMSEARCH_PAPER_RUNS", "2")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("9.63") && stdout.contains("mtpm vs tpm"),
+        "{stdout}"
+    );
+    let dir = t.path().join("results/paper");
+    for f in [
+        "runs.csv",
+        "summary.json",
+        "manifest.json",
+        "report.html",
+        "example/mtpm/tracks.csv",
+        "example/tpm/steps.csv",
+    ] {
+        assert!(dir.join(f).exists(), "missing {f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&read(&dir.join("summary.json"))).unwrap();
+    assert_eq!(s["runs"], 2);
+    for m in ["mtpm", "tpm"] {
+        for metric in [
+            "captured",
+            "coverage",
+            "tpm_search_rate",
+            "steps",
+            "min_obstacle_distance",
+            "incursions",
+            "landed",
+            "lost",
+        ] {
+            let st = &s["methods"][m][metric];
+            assert!(
+                st["mean"].is_number() && st["ci95"].is_array() && st["median"].is_number(),
+                "{m}.{metric}: {st}"
+            );
+        }
+    }
+    let c = &s["comparisons"]["mtpm"]["captured"];
+    assert!(c["p_value"].is_number() && c["test"].as_str().unwrap().contains("wilcoxon"));
+}

@@ -1,0 +1,367 @@
+//! End-to-end tests of `write_report` on synthetic run and batch directories.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use swarmsearch::report::synthetic::{SyntheticRun, write_synthetic_batch, write_synthetic_run};
+use swarmsearch::report::{
+    ReportError, curves, palette, paths_fig, prior_fig, replay, world_fig, write_report,
+};
+
+/// A fresh, empty scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("report-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Decodes a PNG, returning (width, height, RGB pixels).
+fn decode_png(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    let px = buf[..info.buffer_size()]
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width, info.height, px)
+}
+
+fn assert_png(path: &Path, size: (u32, u32)) -> Vec<[u8; 3]> {
+    let (w, h, px) = decode_png(path);
+    assert_eq!((w, h), size, "{}", path.display());
+    let distinct: HashSet<[u8; 3]> = px.iter().copied().collect();
+    assert!(distinct.len() > 2, "{} looks blank", path.display());
+    px
+}
+
+fn distinct(px: &[[u8; 3]]) -> usize {
+    px.iter().copied().collect::<HashSet<_>>().len()
+}
+
+/// A vector SVG: an <svg> document with drawn paths and balanced tags.
+fn assert_vector_svg(path: &Path) {
+    let s = std::fs::read_to_string(path).unwrap();
+    assert!(s.trim_start().starts_with("<svg"), "{}", path.display());
+    assert!(s.trim_end().ends_with("</svg>"), "{}", path.display());
+    assert!(
+        s.contains("<path") || s.contains("<polyline"),
+        "{} has no lines",
+        path.display()
+    );
+    assert_eq!(
+        s.matches('<').count(),
+        s.matches('>').count(),
+        "{}",
+        path.display()
+    );
+}
+
+/// An SVG that wraps a PNG as a base64 <image>.
+fn assert_raster_svg(path: &Path) {
+    let s = std::fs::read_to_string(path).unwrap();
+    assert!(s.starts_with("<svg"), "{}", path.display());
+    assert!(
+        s.contains("<image") && s.contains("href=\"data:image/png;base64,"),
+        "{}",
+        path.display()
+    );
+}
+
+/// The GIF decodes, has the stated size and 60-100 frames (or one per step when shorter).
+fn assert_gif(path: &Path, steps: u32) {
+    let bytes = std::fs::read(path).unwrap();
+    let mut d = gif::DecodeOptions::new()
+        .read_info(std::io::Cursor::new(bytes))
+        .unwrap();
+    assert_eq!((d.width() as u32, d.height() as u32), replay::SIZE);
+    let mut n = 0;
+    while d.read_next_frame().unwrap().is_some() {
+        n += 1;
+    }
+    assert_eq!(n, replay::frame_steps(steps).len());
+    assert!(
+        (60..=100).contains(&n) || n == steps as usize + 1,
+        "{n} frames"
+    );
+}
+
+/// The HTML is self-contained: no external URL, no linked resources.
+fn assert_self_contained(html: &str) {
+    for bad in [
+        "http://",
+        "https://",
+        "src=\"/",
+        "href=\"",
+        "<link",
+        "<script src",
+        "url(",
+    ] {
+        assert!(!html.contains(bad), "report.html contains {bad:?}");
+    }
+    for src in html.split("src=\"").skip(1) {
+        assert!(
+            src.starts_with("data:"),
+            "non-data src: {}",
+            &src[..src.len().min(40)]
+        );
+    }
+}
+
+fn uav_colour_present(px: &[[u8; 3]], u: usize) -> bool {
+    let c = palette::category(u);
+    px.contains(&[c.0, c.1, c.2])
+}
+
+#[test]
+fn run_report_writes_every_figure() {
+    let dir = scratch("run");
+    let o = SyntheticRun::default();
+    write_synthetic_run(&dir, &o).unwrap();
+    let summary = write_report(&dir).unwrap();
+    let f = dir.join("figures");
+    for name in ["world", "coverage", "captured", "obstacle_distance"] {
+        let size = if name == "world" {
+            world_fig::SIZE
+        } else {
+            curves::SIZE
+        };
+        assert_png(&f.join(format!("{name}.png")), size);
+        assert_vector_svg(&f.join(format!("{name}.svg")));
+    }
+    for name in ["prior", "prior_log"] {
+        let px = assert_png(&f.join(format!("{name}.png")), prior_fig::size(2));
+        assert!(distinct(&px) > 50, "{name}: {} colours", distinct(&px));
+        assert_raster_svg(&f.join(format!("{name}.svg")));
+    }
+    let px = assert_png(&f.join("paths.png"), paths_fig::size(1));
+    for u in 0..o.uavs {
+        assert!(
+            uav_colour_present(&px, u),
+            "paths.png has no pixel of UAV {u}'s colour"
+        );
+    }
+    assert_raster_svg(&f.join("paths.svg"));
+    assert_gif(&f.join("replay.gif"), o.steps);
+    assert_eq!(summary.figures.len(), 15);
+    assert!(summary.figures.iter().all(|p| p.is_file()));
+    let leftovers: Vec<_> = std::fs::read_dir(&f)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+
+    let html = std::fs::read_to_string(&summary.html).unwrap();
+    assert_eq!(summary.html, dir.join("report.html"));
+    assert_self_contained(&html);
+    assert!(html.contains("<table id=\"summary\">"));
+    assert!(
+        html.contains("44.7%") && html.contains("1639"),
+        "paper single-run numbers"
+    );
+    for name in [
+        "world",
+        "prior",
+        "prior_log",
+        "paths",
+        "coverage",
+        "captured",
+        "obstacle_distance",
+        "replay",
+    ] {
+        assert!(
+            html.contains(&format!("id=\"fig-{name}\"")),
+            "figure {name} missing from html"
+        );
+    }
+    assert_eq!(
+        html.matches("<svg").count(),
+        4,
+        "inline SVG for the vector figures"
+    );
+    assert!(html.contains("id=\"replay-slider\"") && html.contains("id=\"replay-play\""));
+    let player = html.split("var FRAMES=[").nth(1).expect("frame array");
+    let frames = player
+        .split("];")
+        .next()
+        .unwrap()
+        .matches("\"data:image/png;base64,")
+        .count();
+    assert_eq!(frames, replay::frame_steps(o.steps).len());
+    assert!(
+        html.contains("&lt;synthetic &amp; test&gt;"),
+        "scenario is escaped into a <pre>"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn batch_report_has_batch_figures_and_comparisons() {
+    let dir = scratch("batch");
+    write_synthetic_batch(&dir, 5, &["mtpm", "tpm"]).unwrap();
+    let summary = write_report(&dir).unwrap();
+    let f = dir.join("figures");
+    for name in ["per_world", "differences"] {
+        assert_png(
+            &f.join(format!("{name}.png")),
+            swarmsearch::report::batch_fig::SIZE,
+        );
+        assert_vector_svg(&f.join(format!("{name}.svg")));
+    }
+    let px = assert_png(&f.join("paths.png"), paths_fig::size(2));
+    for u in 0..4 {
+        assert!(uav_colour_present(&px, u));
+    }
+    assert_png(&f.join("prior.png"), prior_fig::size(2));
+    assert_gif(&f.join("replay.gif"), 300);
+    assert_eq!(summary.figures.len(), 19);
+    let html = std::fs::read_to_string(&summary.html).unwrap();
+    assert_self_contained(&html);
+    for needle in [
+        "id=\"comparisons\"",
+        "wilcoxon signed-rank (exact)",
+        "0.0312",
+        "9.63",
+        "43.3%",
+        "39.1%",
+        "world seeds: 0: 1000",
+    ] {
+        assert!(html.contains(needle), "html lacks {needle:?}");
+    }
+    for name in ["per_world", "differences", "paths", "replay"] {
+        assert!(html.contains(&format!("id=\"fig-{name}\"")));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn missing_steps_csv_is_named() {
+    let dir = scratch("missing");
+    write_synthetic_run(&dir, &SyntheticRun::default()).unwrap();
+    std::fs::remove_file(dir.join("steps.csv")).unwrap();
+    match write_report(&dir) {
+        Err(ReportError::Missing { dir: d, what }) => {
+            assert_eq!(d, dir);
+            assert!(what.contains("steps.csv"), "{what}");
+            assert!(!what.contains("tracks.csv"), "{what}");
+        }
+        other => panic!("expected Missing, got {other:?}"),
+    }
+    assert!(!dir.join("report.html").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn empty_dir_and_missing_example_are_named() {
+    let dir = scratch("empty");
+    let err = write_report(&dir).unwrap_err();
+    assert!(
+        matches!(&err, ReportError::Missing { what, .. } if what.contains("summary.json")),
+        "{err}"
+    );
+    write_synthetic_batch(&dir, 3, &["mtpm", "tpm"]).unwrap();
+    std::fs::remove_dir_all(dir.join("example/tpm")).unwrap();
+    let err = write_report(&dir).unwrap_err();
+    assert!(
+        matches!(&err, ReportError::Missing { what, .. } if what.contains("example/tpm")),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn malformed_inputs_give_parse_errors() {
+    let dir = scratch("parse");
+    write_synthetic_run(&dir, &SyntheticRun::default()).unwrap();
+    std::fs::write(dir.join("priors/tpm.f32"), [0u8; 12]).unwrap();
+    let err = write_report(&dir).unwrap_err();
+    assert!(
+        matches!(&err, ReportError::Parse { file, .. } if file.ends_with("priors/tpm.f32")),
+        "{err}"
+    );
+    write_synthetic_run(&dir, &SyntheticRun::default()).unwrap();
+    std::fs::write(
+        dir.join("tracks.csv"),
+        "k,uav,x,y,mode\n0,0,1.5,1.5,searching\n1,0,2.5,1.5,flying\n",
+    )
+    .unwrap();
+    match write_report(&dir).unwrap_err() {
+        ReportError::Parse { file, line, .. } => {
+            assert!(file.ends_with("tracks.csv"));
+            assert_eq!(line, Some(3));
+        }
+        other => panic!("expected Parse, got {other:?}"),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn real_run_and_batch_get_every_figure() {
+    let bin = env!("CARGO_BIN_EXE_swarmsearch");
+    let t = tempfile::tempdir().unwrap();
+    let run = t.path().join("run");
+    let out = std::process::Command::new(bin)
+        .args(["run", "small", "--out"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(run.join("report.html")).unwrap();
+    for f in [
+        "world",
+        "prior",
+        "paths",
+        "coverage",
+        "captured",
+        "obstacle_distance",
+        "replay",
+    ] {
+        assert!(
+            run.join("figures").read_dir().unwrap().any(|e| e
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(f)),
+            "missing {f}"
+        );
+    }
+    assert!(!html.contains("http://") && !html.contains("https://"));
+    let batch = t.path().join("batch");
+    let out = std::process::Command::new(bin)
+        .args(["batch", "small", "--runs", "3", "--out"])
+        .arg(&batch)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "per_world.png",
+        "differences.svg",
+        "paths.png",
+        "prior_log.png",
+    ] {
+        assert!(batch.join("figures").join(f).exists(), "missing {f}");
+    }
+    // A directory without steps.csv is refused with exit 2, naming the file.
+    std::fs::remove_file(run.join("steps.csv")).unwrap();
+    let out = std::process::Command::new(bin)
+        .arg("report")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("steps.csv"));
+}
