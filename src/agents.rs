@@ -99,3 +99,16 @@ pub struct Target {
     /// Whether a UAV has sensed it (positions are then shared, assumption (i)).
     pub detected: bool,
 }
+
+/// Index and cell centre of every flying UAV, in the order given (callers pass UAV index order).
+pub fn flying_positions<'a>(uavs: impl Iterator<Item = (&'a UavId, &'a Uav)>) -> Vec<(u32, DVec2)> {
+    uavs.filter(|(_, u)| u.mode.flying())
+        .map(|(id, u)| (id.0, crate::planning::moves::centre(u.cell)))
+        .collect()
+}
+
+/// Fill `out` with the positions of the flying UAVs other than `id`.
+pub fn others_of(flying: &[(u32, DVec2)], id: u32, out: &mut Vec<DVec2>) {
+    out.clear();
+    out.extend(flying.iter().filter(|(j, _)| *j != id).map(|(_, q)| *q));
+}

@@ -2,7 +2,6 @@
 
 use crate::agents::Uav;
 use crate::planning::decision::DecisionKind;
-use crate::scenario::Params;
 use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -101,7 +100,7 @@ pub struct Recorder {
     pub min_uav_distance: f64,
     /// Steps with a UAV closer than R_safe to an obstacle boundary.
     pub incursions: u32,
-    /// Steps in which some UAV stood on the map's outermost ring of cells.
+    /// Flying UAV-steps spent on the map's outermost ring of cells.
     pub edge_uav_steps: u64,
     /// UAV-steps flown.
     pub uav_steps: u64,
@@ -109,7 +108,7 @@ pub struct Recorder {
 
 impl Recorder {
     /// An empty record.
-    pub fn new(recording: Recording, _p: &Params, _targets: usize) -> Self {
+    pub fn new(recording: Recording) -> Self {
         Self {
             recording,
             steps: Vec::new(),

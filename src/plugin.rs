@@ -9,7 +9,6 @@ use crate::scenario::{Params, Scenario};
 use crate::systems;
 use crate::world::{Airport, GenerateError};
 use bevy_app::{App, Plugin, Update};
-use bevy_ecs::message::message_update_system;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use bevy_time::Time;
@@ -208,7 +207,7 @@ impl Plugin for SwarmSearchPlugin {
         }
         let centre = DVec2::new(f64::from(spec.width), f64::from(spec.height)) / 2.0;
         let n_airports = spec.airports.len();
-        let mut recorder = Recorder::new(self.recording, &p, spec.targets.len());
+        let mut recorder = Recorder::new(self.recording);
         for i in 0..p.uav_count {
             let home = i as usize % n_airports;
             let pos = spec.airports[home];
@@ -280,10 +279,4 @@ pub fn run_step(world: &mut World) {
     if world.resource::<Mission>().ended.is_none() {
         world.run_schedule(SwarmStep);
     }
-}
-
-/// Keep message buffers rotating when a driver runs [`SwarmStep`] directly instead of
-/// `app.update()`.
-pub fn rotate_messages(world: &mut World) {
-    world.run_system_cached(message_update_system).ok();
 }

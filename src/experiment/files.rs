@@ -49,7 +49,7 @@ struct LongStepRow<'a> {
 }
 
 /// A temporary sibling of `dir`.
-fn staging(dir: &Path) -> PathBuf {
+pub fn staging(dir: &Path) -> PathBuf {
     let name = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -140,12 +140,10 @@ pub fn write_batch_dir(
         if let (Some(out), Some(prepared)) = (&r.output, &r.prepared) {
             let ex = stage.join("example").join(&r.row.method);
             write_run_dir(&ex, prepared, out)?;
-            let method = crate::methods::find(&r.row.method).expect("ran");
             // Every example directory holds the priors of every method, for side-by-side figures.
             for m in &spec.methods {
                 write_prior(&ex, m.name(), &prepared.prior(*m))?;
             }
-            let _ = method;
         }
     }
     publish(&stage, dir, replace)?;

@@ -1,7 +1,7 @@
 //! `swarmsearch merge`: combine shard directories into the result of an unsharded batch.
 
 use super::batch::RunRow;
-use super::files::{Manifest, publish, write_rows};
+use super::files::{Manifest, publish, staging, write_rows};
 use crate::output::OutputError;
 use std::path::{Path, PathBuf};
 
@@ -166,13 +166,7 @@ pub fn merge(
         .map(|w| crate::seeds::world_seed(first.seed, u64::from(*w)))
         .collect();
     manifest.command = std::env::args().collect();
-    let stage = out.with_file_name(format!(
-        ".{}.partial-{}",
-        out.file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
+    let stage = staging(out);
     let summary = write_rows(&stage, &rows, &manifest)?;
     publish(&stage, out, replace)?;
     Ok(summary)

@@ -62,18 +62,7 @@ fn vector(
     canvas: Canvas,
 ) -> Result<Figure, ReportError> {
     let png = canvas.to_png().map_err(|e| ReportError::render(name, e))?;
-    let (p, s) = (
-        dir.join(format!("{name}.png")),
-        dir.join(format!("{name}.svg")),
-    );
-    write_atomic(&p, &png)?;
-    write_atomic(&s, svg.as_bytes())?;
-    Ok(Figure {
-        name: name.into(),
-        caption,
-        files: vec![p, s],
-        embed: Embed::Svg(svg),
-    })
+    write_pair(dir, name, caption, &png, svg.clone(), Embed::Svg(svg))
 }
 
 /// Writes a raster figure (PNG, and an SVG embedding it).
@@ -86,17 +75,30 @@ fn raster(
     let canvas = canvas.map_err(|e| ReportError::render(name, e))?;
     let png = canvas.to_png().map_err(|e| ReportError::render(name, e))?;
     let svg = output::svg_embedding_png(canvas.w, canvas.h, &png, &caption);
+    let embed = Embed::Png(png.clone());
+    write_pair(dir, name, caption, &png, svg, embed)
+}
+
+/// Writes `name.png` and `name.svg` and describes the figure for the HTML.
+fn write_pair(
+    dir: &Path,
+    name: &str,
+    caption: String,
+    png: &[u8],
+    svg: String,
+    embed: Embed,
+) -> Result<Figure, ReportError> {
     let (p, s) = (
         dir.join(format!("{name}.png")),
         dir.join(format!("{name}.svg")),
     );
-    write_atomic(&p, &png)?;
+    write_atomic(&p, png)?;
     write_atomic(&s, svg.as_bytes())?;
     Ok(Figure {
         name: name.into(),
         caption,
         files: vec![p, s],
-        embed: Embed::Png(png),
+        embed,
     })
 }
 

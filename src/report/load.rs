@@ -13,24 +13,8 @@ const RUN_PRODUCER: &str = "written by `swarmsearch run`";
 /// What writes a batch directory (named in `Missing` errors).
 const BATCH_PRODUCER: &str = "written by `swarmsearch batch` or `swarmsearch merge`";
 
-/// One row of `steps.csv`.
-#[derive(Debug, Clone, Deserialize)]
-pub struct StepRow {
-    /// Step index, from 1.
-    pub k: u32,
-    /// Fraction of cells searched so far.
-    pub coverage: f64,
-    /// Fraction of the prior probability mass searched (r_TPM).
-    pub tpm_search_rate: f64,
-    /// Targets captured so far.
-    pub captured: u32,
-    /// Smallest UAV-to-obstacle-boundary distance at this step (cells).
-    pub min_obstacle_distance: Option<f64>,
-    /// Smallest UAV-to-UAV distance at this step (cells).
-    pub min_uav_distance: Option<f64>,
-    /// UAVs still flying.
-    pub flying: u32,
-}
+/// One row of `steps.csv`: the simulator's own per-step record.
+pub use crate::metrics::StepMetrics as StepRow;
 
 /// The flight mode of a UAV in `tracks.csv`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

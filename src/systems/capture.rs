@@ -1,8 +1,7 @@
 //! Stage 6: a target is captured when a flying UAV is within R_atk of it (after movement).
 
-use crate::agents::{Target, TargetId, Uav, UavId};
+use crate::agents::{Target, TargetId, Uav, UavId, flying_positions};
 use crate::metrics::Recorder;
-use crate::planning::moves::centre;
 use crate::plugin::{Mission, TargetCaptured};
 use crate::scenario::Params;
 use bevy_ecs::prelude::*;
@@ -16,12 +15,7 @@ pub fn capture(
     uavs: Query<(&UavId, &Uav)>,
     mut targets: Query<(&TargetId, &mut Target)>,
 ) {
-    let flying: Vec<(u32, glam::DVec2)> = uavs
-        .iter()
-        .sort::<&UavId>()
-        .filter(|(_, u)| u.mode.flying())
-        .map(|(id, u)| (id.0, centre(u.cell)))
-        .collect();
+    let flying = flying_positions(uavs.iter().sort::<&UavId>());
     for (tid, mut t) in targets.iter_mut().sort::<&TargetId>() {
         if t.captured.is_some() {
             continue;

@@ -1,18 +1,17 @@
 //! Stage 4: each flying UAV chooses its next cell: eq. (2)'s candidates, then eq. (13) when
 //! |F| > 0, else eq. (14)'s roulette (MODEL.md section 6). Every UAV decides on the same snapshot.
 
-use crate::agents::{Steering, Uav, UavId, UavRng};
+use crate::agents::{Steering, Uav, UavId, UavRng, flying_positions, others_of};
 use crate::maps::{Crescents, PheromoneMap, ProbabilityMap, cell_index};
 use crate::metrics::Recorder;
 use crate::planning::constraints::{CandidateSet, ConstraintInput, candidate_set};
 use crate::planning::decision::{
     DecisionKind, apf_choice, roulette_pick, scored_cell, straightest,
 };
-use crate::planning::moves::centre;
 use crate::plugin::Mission;
 use crate::scenario::{Params, Scoring};
 use bevy_ecs::prelude::*;
-use glam::{DVec2, IVec2};
+use glam::IVec2;
 use rand::RngExt;
 
 /// |F| at or below this counts as "no APF information".
@@ -29,12 +28,7 @@ pub fn decide(
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
     let k = mission.step;
-    let flying: Vec<(u32, DVec2)> = uavs
-        .iter()
-        .sort::<&UavId>()
-        .filter(|(_, u, _, _)| u.mode.flying())
-        .map(|(id, u, _, _)| (id.0, centre(u.cell)))
-        .collect();
+    let flying = flying_positions(uavs.iter().sort::<&UavId>().map(|(id, u, _, _)| (id, u)));
     let mut others = Vec::with_capacity(flying.len());
     let mut log_w: Vec<f64> = Vec::with_capacity(8);
     for (id, uav, mut steer, mut rng) in uavs.iter_mut().sort::<&UavId>() {
@@ -42,8 +36,7 @@ pub fn decide(
             steer.next = None;
             continue;
         }
-        others.clear();
-        others.extend(flying.iter().filter(|(j, _)| *j != id.0).map(|(_, q)| *q));
+        others_of(&flying, id.0, &mut others);
         let input = ConstraintInput {
             width: p.width,
             height: p.height,

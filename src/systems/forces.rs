@@ -1,6 +1,6 @@
 //! Stage 3: the APF force of eq. (12) on every flying UAV (MODEL.md section 5).
 
-use crate::agents::{Steering, Target, Uav, UavId, UavMode};
+use crate::agents::{Steering, Target, Uav, UavId, UavMode, flying_positions, others_of};
 use crate::planning::forces::{ForceInput, total_force};
 use crate::planning::moves::{centre, move_length};
 use crate::plugin::Mission;
@@ -35,12 +35,7 @@ pub fn compute_forces(
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
     targets: Query<&Target>,
 ) {
-    let flying: Vec<(u32, DVec2)> = uavs
-        .iter()
-        .sort::<&UavId>()
-        .filter(|(_, u, _)| u.mode.flying())
-        .map(|(id, u, _)| (id.0, centre(u.cell)))
-        .collect();
+    let flying = flying_positions(uavs.iter().sort::<&UavId>().map(|(id, u, _)| (id, u)));
     let free_targets: Vec<DVec2> = targets
         .iter()
         .filter(|t| t.captured.is_none())
@@ -53,8 +48,7 @@ pub fn compute_forces(
             steer.force = DVec2::ZERO;
             continue;
         }
-        others.clear();
-        others.extend(flying.iter().filter(|(j, _)| *j != id.0).map(|(_, q)| *q));
+        others_of(&flying, id.0, &mut others);
         let returning = uav.mode == UavMode::Returning;
         let input = ForceInput {
             pos: centre(uav.cell),

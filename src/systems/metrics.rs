@@ -1,9 +1,8 @@
 //! Stage 8: eqs. (16)-(17) and the per-step record (MODEL.md section 7).
 
-use crate::agents::{Target, Uav, UavId};
+use crate::agents::{Target, Uav, UavId, flying_positions};
 use crate::maps::{CoverageMap, ProbabilityMap};
 use crate::metrics::{Recorder, StepMetrics};
-use crate::planning::moves::centre;
 use crate::plugin::Mission;
 use crate::scenario::Params;
 use bevy_ecs::prelude::*;
@@ -22,11 +21,9 @@ pub fn record(
 ) {
     let k = mission.step;
     let world = &mission.prepared.world;
-    let flying: Vec<glam::DVec2> = uavs
-        .iter()
-        .sort::<&UavId>()
-        .filter(|(_, u)| u.mode.flying())
-        .map(|(_, u)| centre(u.cell))
+    let flying: Vec<glam::DVec2> = flying_positions(uavs.iter().sort::<&UavId>())
+        .into_iter()
+        .map(|(_, q)| q)
         .collect();
     let min_obs = flying
         .iter()
