@@ -215,6 +215,30 @@ impl ProbabilityMap {
         self.sum = (self.sum - lost).max(0.0);
     }
 
+    /// The probability mass inside the sensor disc centred at cell (cx, cy) and its P-weighted
+    /// centroid (cell centres); cells below the negligible share are left out.
+    pub fn disc_mass(&self, kernel: &super::SensorKernel, cx: i32, cy: i32) -> (f64, DVec2) {
+        let (mut mass, mut mx, mut my) = (0.0f64, 0.0f64, 0.0f64);
+        let w = self.width as usize;
+        kernel.for_each_span(self.width, self.height, cx, cy, |base, x0, _, n| {
+            let y = (base / w) as f64 + 0.5;
+            for (i, &l) in self.log_p[base + x0..base + x0 + n].iter().enumerate() {
+                if l > self.negligible {
+                    let pv = f64::from(exp_approx(l));
+                    mass += pv;
+                    mx += pv * ((x0 + i) as f64 + 0.5);
+                    my += pv * y;
+                }
+            }
+        });
+        let centroid = if mass > 0.0 {
+            DVec2::new(mx / mass, my / mass)
+        } else {
+            DVec2::new(f64::from(cx) + 0.5, f64::from(cy) + 0.5)
+        };
+        (mass, centroid)
+    }
+
     /// r_TPM, eq. (17): 1 - sum P(k) / sum P(0).
     pub fn search_rate(&self) -> f64 {
         if self.sum0 > 0.0 {

@@ -215,6 +215,11 @@ impl Default for PheromoneSpec {
 pub struct ApfSpec {
     /// Map edges repel Searching UAVs like obstacle boundaries (`None`: profile).
     pub edge_repulsion: Option<bool>,
+    /// The "MTPM attraction field" (the paper's section 4 and conclusion: APF "when the target
+    /// information is sufficient"): when the probability mass inside a Searching UAV's sensor disc
+    /// reaches this value (an expected number of targets), the P-weighted centroid of the disc
+    /// attracts it like a target. `None` (the default): off.
+    pub prior_attraction: Option<f64>,
 }
 
 /// The decision rule, eqs. (13)-(14), and the constraints of eq. (2).

@@ -108,6 +108,8 @@ pub struct Params {
     pub lookahead: u32,
     /// APF hysteresis, steps.
     pub apf_hold: u32,
+    /// Mass threshold of the prior attraction field (`None`: off).
+    pub prior_attraction: Option<f64>,
     /// Roulette scoring.
     pub scoring: Scoring,
     /// N_scan.
@@ -152,6 +154,7 @@ impl Params {
             beta: s.decision.beta,
             lookahead: s.decision.lookahead,
             apf_hold: s.decision.apf_hold,
+            prior_attraction: s.apf.prior_attraction,
             scoring: s.decision.scoring,
             n_scan: s.prior.n_scan,
             tau_scan: s.prior.tau_scan,

@@ -144,6 +144,9 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     }
     c.non_negative("pheromone.rise", p.rise);
     c.within("pheromone.lambda", p.lambda, 0.0, 0.999, "[0, 0.999]");
+    if let Some(m) = s.apf.prior_attraction {
+        c.positive("apf.prior_attraction", m);
+    }
     let d = &s.decision;
     c.non_negative("decision.alpha", d.alpha);
     c.non_negative("decision.beta", d.beta);

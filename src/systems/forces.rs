@@ -1,6 +1,7 @@
 //! Stage 3: the APF force of eq. (12) on every flying UAV (MODEL.md section 5).
 
-use crate::agents::{Steering, Target, Uav, UavId, UavMode, flying_positions, others_of};
+use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, flying_positions, others_of};
+use crate::maps::{ProbabilityMap, SensorKernel};
 use crate::planning::forces::{ForceInput, total_force};
 use crate::planning::moves::{centre, move_length};
 use crate::plugin::Mission;
@@ -32,15 +33,19 @@ pub fn home_direction(mission: &Mission, p: &Params, cell: glam::IVec2) -> DVec2
 pub fn compute_forces(
     mission: Res<Mission>,
     p: Res<Params>,
+    prob: Res<ProbabilityMap>,
+    kernel: Res<SensorKernel>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<&Target>,
+    targets: Query<(&TargetId, &Target)>,
 ) {
     let flying = flying_positions(uavs.iter().sort::<&UavId>().map(|(id, u, _)| (id, u)));
     let free_targets: Vec<DVec2> = targets
         .iter()
-        .filter(|t| t.captured.is_none())
-        .map(|t| t.pos)
+        .sort::<&TargetId>()
+        .filter(|(_, t)| t.captured.is_none())
+        .map(|(_, t)| t.pos)
         .collect();
+    let mut attractors = free_targets.clone();
     let world = &mission.prepared.world;
     let mut others = Vec::with_capacity(flying.len());
     for (id, uav, mut steer) in &mut uavs {
@@ -50,6 +55,14 @@ pub fn compute_forces(
         }
         others_of(&flying, id.0, &mut others);
         let returning = uav.mode == UavMode::Returning;
+        // The prior attraction field: the disc's P-weighted centroid, once its mass suffices.
+        attractors.truncate(free_targets.len());
+        if let (Some(threshold), false) = (p.prior_attraction, returning) {
+            let (mass, centroid) = prob.disc_mass(&kernel, uav.cell.x, uav.cell.y);
+            if mass >= threshold {
+                attractors.push(centroid);
+            }
+        }
         let input = ForceInput {
             pos: centre(uav.cell),
             r_safe: p.r_safe,
@@ -58,7 +71,7 @@ pub fn compute_forces(
             r_uav: p.r_uav,
             obstacles: &world.obstacles,
             others: &others,
-            targets: &free_targets,
+            targets: &attractors,
             edges: (p.switches.edge_repulsion && !returning)
                 .then(|| (f64::from(p.width), f64::from(p.height))),
             home: returning.then(|| home_direction(&mission, &p, uav.cell)),
