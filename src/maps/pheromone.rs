@@ -11,7 +11,8 @@ use bevy_ecs::prelude::Resource;
 #[derive(Debug, Clone, Resource)]
 pub struct PheromoneMap {
     value: Vec<f32>,
-    last: Vec<u32>,
+    /// Step of each cell's last write (i32, so the rise converts to f32 in vector lanes).
+    last: Vec<i32>,
     min: f32,
     max: f32,
     rise: f32,
@@ -33,7 +34,7 @@ impl PheromoneMap {
     /// Aco of cell `i` at step `k` (the rise of steps `last+1 ..= k` included).
     #[inline]
     pub fn get(&self, i: usize, k: u32) -> f32 {
-        let steps = k.saturating_sub(self.last[i]) as f32;
+        let steps = (k as i32 - self.last[i]) as f32;
         (self.value[i] + self.rise * steps).min(self.max)
     }
 
@@ -43,8 +44,9 @@ impl PheromoneMap {
         let (rise, max, min) = (self.rise, self.max, self.min);
         let vals = &mut self.value[start..start + factors.len()];
         let last = &mut self.last[start..start + factors.len()];
+        let k = k as i32;
         for ((v, l), f) in vals.iter_mut().zip(last.iter_mut()).zip(factors) {
-            let risen = (*v + rise * k.saturating_sub(*l) as f32).min(max);
+            let risen = (*v + rise * (k - *l) as f32).min(max);
             *v = (risen * f).max(min);
             *l = k;
         }

@@ -84,15 +84,16 @@ impl Density {
             log_z: 0.0,
             log_const: -libm::log(std::f64::consts::TAU * det.sqrt()),
         };
-        // Normalise over the map: sum exp(-Q/2) over the window where Q/2 <= NORM_CUTOFF.
-        let hx = (2.0 * NORM_CUTOFF * cov.xx).sqrt();
+        // Normalise over the map: sum exp(-Q/2) over the cells where Q/2 <= NORM_CUTOFF, row by
+        // row over the x-interval the ellipse Q = 2 NORM_CUTOFF cuts from each row.
         let hy = (2.0 * NORM_CUTOFF * cov.yy).sqrt();
-        let x0 = ((mean.x - hx).floor().max(0.0)) as u32;
-        let x1 = ((mean.x + hx).ceil().min(f64::from(width))) as u32;
-        let y0 = ((mean.y - hy).floor().max(0.0)) as u32;
-        let y1 = ((mean.y + hy).ceil().min(f64::from(height))) as u32;
+        let y0 = (mean.y - hy).floor().max(0.0) as u32;
+        let y1 = (mean.y + hy).ceil().min(f64::from(height)) as u32;
         let mut sum = 0.0;
         for y in y0..y1 {
+            let Some((x0, x1)) = d.row_interval(y, 2.0 * NORM_CUTOFF, width) else {
+                continue;
+            };
             for x in x0..x1 {
                 sum += libm::exp(d.log_kernel(x, y));
             }
@@ -100,6 +101,31 @@ impl Density {
         // A density centred off the map with nothing in the window still gets a finite constant.
         d.log_z = if sum > 0.0 { libm::log(sum) } else { 0.0 };
         d
+    }
+
+    /// The cells `x0..x1` of row `y` (clamped to the map) whose centres have Q <= `q_max`: the
+    /// roots of a dx^2 + 2 b dx dy + (c dy^2 - q_max) = 0, widened by one cell for rounding.
+    fn row_interval(&self, y: u32, q_max: f64, width: u32) -> Option<(u32, u32)> {
+        let dy = f64::from(y) + 0.5 - self.mean.y;
+        let disc = (self.b * dy).powi(2) - self.a * (self.c * dy * dy - q_max);
+        if disc < 0.0 {
+            return None;
+        }
+        let r = disc.sqrt();
+        let lo = self.mean.x - 0.5 + (-self.b * dy - r) / self.a;
+        let hi = self.mean.x - 0.5 + (-self.b * dy + r) / self.a;
+        let x0 = (lo.floor() - 1.0).max(0.0);
+        let x1 = (hi.ceil() + 2.0).min(f64::from(width));
+        (x1 > x0).then_some((x0 as u32, x1 as u32))
+    }
+
+    /// `log_kernel(x, y) - log_z` for every x of row `y`.
+    fn log_terms_row(&self, y: u32, out: &mut [f64]) {
+        let dy = f64::from(y) + 0.5 - self.mean.y;
+        for (x, o) in out.iter_mut().enumerate() {
+            let dx = x as f64 + 0.5 - self.mean.x;
+            *o = -0.5 * (self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy) - self.log_z;
+        }
     }
 
     /// -Q/2 at the centre of cell (x, y).
@@ -129,26 +155,20 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
         return out;
     }
     let log_n = libm::log(f64::from(p.n_scan));
-    let mut terms = vec![0.0f64; dens.len()];
+    let wu = w as usize;
+    // Row buffers: every density's term over the row, the row's maxima and sums. The arithmetic
+    // per cell is that of a direct evaluation (max, then the sum in density order), laid out so
+    // the term and max passes vectorise.
+    let mut terms = vec![0.0f64; dens.len() * wu];
+    let mut max = vec![0.0f64; wu];
+    let mut sum = vec![0.0f64; wu];
     for y in 0..h {
-        let row = &mut out[y as usize * w as usize..][..w as usize];
-        for (x, cell) in row.iter_mut().enumerate() {
-            let x = x as u32;
-            if p.switches.log_space {
-                let mut max = f64::NEG_INFINITY;
-                for (t, d) in terms.iter_mut().zip(&dens) {
-                    *t = d.log_kernel(x, y) - d.log_z;
-                    max = max.max(*t);
-                }
-                let s: f64 = terms
-                    .iter()
-                    .filter(|&&t| t > max - LSE_CUTOFF)
-                    .map(|&t| libm::exp(t - max))
-                    .sum();
-                *cell = (max + libm::log(s) - log_n) as f32;
-            } else {
+        let row = &mut out[y as usize * wu..][..wu];
+        if !p.switches.log_space {
+            for (x, cell) in row.iter_mut().enumerate() {
                 // Literal: linear densities with their continuous constant, normalised by the
                 // linear sum over the map; exp underflows to 0 far out.
+                let x = x as u32;
                 let s: f64 = dens
                     .iter()
                     .map(|d| {
@@ -158,6 +178,27 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
                     .sum();
                 *cell = (libm::log(s) - log_n) as f32;
             }
+            continue;
+        }
+        for (d, t) in dens.iter().zip(terms.chunks_exact_mut(wu)) {
+            d.log_terms_row(y, t);
+        }
+        max.fill(f64::NEG_INFINITY);
+        for t in terms.chunks_exact(wu) {
+            for (m, v) in max.iter_mut().zip(t) {
+                *m = m.max(*v);
+            }
+        }
+        sum.fill(0.0);
+        for t in terms.chunks_exact(wu) {
+            for ((s, m), v) in sum.iter_mut().zip(&max).zip(t) {
+                if *v > *m - LSE_CUTOFF {
+                    *s += libm::exp(*v - *m);
+                }
+            }
+        }
+        for ((cell, m), s) in row.iter_mut().zip(&max).zip(&sum) {
+            *cell = (*m + libm::log(*s) - log_n) as f32;
         }
     }
     out
@@ -206,10 +247,13 @@ impl ProbabilityMap {
         let neg = self.negligible;
         let mut lost = 0.0f64;
         // Most cells of a disc are far below the negligible share: the branch skips their exp.
-        for ((l, lf), r) in cells.iter_mut().zip(log_f).zip(removed) {
+        for (l, r) in cells.iter().zip(removed) {
             if *l > neg {
                 lost += f64::from(exp_approx(*l) * r);
             }
+        }
+        // A branch-free loop of its own, so it vectorises.
+        for (l, lf) in cells.iter_mut().zip(log_f) {
             *l += lf;
         }
         self.sum = (self.sum - lost).max(0.0);

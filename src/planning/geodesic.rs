@@ -9,8 +9,6 @@
 
 use crate::world::WorldSpec;
 use glam::{DVec2, IVec2};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// Cost factor of a step that touches a blocked cell.
 pub const BLOCKED_FACTOR: u64 = 10;
@@ -18,6 +16,8 @@ pub const BLOCKED_FACTOR: u64 = 10;
 const SCALE: f64 = 1000.0;
 const ORTHO: u64 = 1000;
 const DIAG: u64 = 1414; // sqrt(2) * 1000, rounded: relative error 1.5e-4
+/// The most a single step can cost.
+const MAX_STEP: u64 = DIAG * BLOCKED_FACTOR;
 
 /// The 8 neighbour offsets, counter-clockwise from +x.
 pub const NEIGHBOURS: [IVec2; 8] = [
@@ -140,48 +140,60 @@ pub struct GeodesicField {
 }
 
 impl GeodesicField {
-    /// Dijkstra from every airport cell over the whole map (once per world).
+    /// Shortest paths from every airport cell over the whole map (once per world).
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
         let mask = FreeMask::new(world, r_safe);
         let n = mask.free.len();
+        // Dial's bucket queue: integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1
+        // buckets indexed by distance holds every open cell; distances are exactly Dijkstra's.
+        let ring = (MAX_STEP + 1) as usize;
         let mut best = vec![u64::MAX; n];
-        let mut heap = BinaryHeap::new();
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
+        let mut open = 0usize;
         for a in &world.airports {
-            if let Some(i) = mask.index_of(*a) {
+            if let Some(i) = mask.index_of(*a).filter(|&i| best[i] != 0) {
                 best[i] = 0;
-                heap.push(Reverse((0u64, i as u32)));
+                buckets[0].push(i as u32);
+                open += 1;
             }
         }
         let w = mask.width as usize;
-        while let Some(Reverse((d, i))) = heap.pop() {
-            let i = i as usize;
-            if d > best[i] {
-                continue;
+        let mut d = 0u64;
+        while open > 0 {
+            let slot = (d % ring as u64) as usize;
+            while let Some(i) = buckets[slot].pop() {
+                open -= 1;
+                let i = i as usize;
+                if best[i] != d {
+                    continue; // superseded by a shorter path
+                }
+                let c = IVec2::new((i % w) as i32, (i / w) as i32);
+                let here_free = mask.free[i];
+                for dir in NEIGHBOURS {
+                    let nb = c + dir;
+                    if !mask.in_map(nb) {
+                        continue;
+                    }
+                    let j = mask.idx(nb);
+                    let both_free = here_free && mask.free[j];
+                    if both_free && mask.cuts_corner(c, dir) {
+                        continue;
+                    }
+                    let len = if dir.x != 0 && dir.y != 0 {
+                        DIAG
+                    } else {
+                        ORTHO
+                    };
+                    let cost = if both_free { len } else { len * BLOCKED_FACTOR };
+                    let nd = d + cost;
+                    if nd < best[j] {
+                        best[j] = nd;
+                        buckets[(nd % ring as u64) as usize].push(j as u32);
+                        open += 1;
+                    }
+                }
             }
-            let c = IVec2::new((i % w) as i32, (i / w) as i32);
-            let here_free = mask.free[i];
-            for dir in NEIGHBOURS {
-                let nb = c + dir;
-                if !mask.in_map(nb) {
-                    continue;
-                }
-                let j = mask.idx(nb);
-                let both_free = here_free && mask.free[j];
-                if both_free && mask.cuts_corner(c, dir) {
-                    continue;
-                }
-                let len = if dir.x != 0 && dir.y != 0 {
-                    DIAG
-                } else {
-                    ORTHO
-                };
-                let cost = if both_free { len } else { len * BLOCKED_FACTOR };
-                let nd = d + cost;
-                if nd < best[j] {
-                    best[j] = nd;
-                    heap.push(Reverse((nd, j as u32)));
-                }
-            }
+            d += 1;
         }
         let dist = best.iter().map(|&b| (b as f64 / SCALE) as f32).collect();
         Self {
