@@ -16,6 +16,10 @@ use glam::DVec2;
 const NORM_CUTOFF: f64 = 60.0;
 /// Observation terms this far below a cell's largest term are left out of its log-sum-exp.
 const LSE_CUTOFF: f64 = 40.0;
+/// Side of the tiles the initial map is computed in, cells.
+const TILE: u32 = 32;
+/// Slack (nats) on the tile bounds, far above their rounding error.
+const TILE_MARGIN: f64 = 1.0;
 /// A cell whose P is below e^-46 (1e-20) of the total is left out of the running sum behind r_TPM:
 /// over a whole mission (8,000 UAV-steps of 7,850 cells) that changes r_TPM by under 1e-12.
 const NEGLIGIBLE_SHARE: f64 = 46.0;
@@ -119,13 +123,31 @@ impl Density {
         (x1 > x0).then_some((x0 as u32, x1 as u32))
     }
 
-    /// `log_kernel(x, y) - log_z` for every x of row `y`.
-    fn log_terms_row(&self, y: u32, out: &mut [f64]) {
+    /// `log_kernel(x, y) - log_z` for x = x0, x0 + 1, ... of row `y`.
+    fn log_terms(&self, x0: u32, y: u32, out: &mut [f64]) {
         let dy = f64::from(y) + 0.5 - self.mean.y;
-        for (x, o) in out.iter_mut().enumerate() {
-            let dx = x as f64 + 0.5 - self.mean.x;
+        for (i, o) in out.iter_mut().enumerate() {
+            let dx = f64::from(x0 + i as u32) + 0.5 - self.mean.x;
             *o = -0.5 * (self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy) - self.log_z;
         }
+    }
+
+    /// Bounds (lowest, highest) of this density's term `-Q/2 - log_z` over the centres of the
+    /// cells `x0..x1` x `y0..y1`. Q is convex: its maximum is at a corner, its minimum 0 at the
+    /// mean when the mean is inside, else on an edge (a 1-D quadratic, clamped).
+    fn tile_bounds(&self, x0: u32, x1: u32, y0: u32, y1: u32) -> (f64, f64) {
+        let q = |dx: f64, dy: f64| self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy;
+        let (xl, xh) = (f64::from(x0) + 0.5 - self.mean.x, f64::from(x1) - 0.5 - self.mean.x);
+        let (yl, yh) = (f64::from(y0) + 0.5 - self.mean.y, f64::from(y1) - 0.5 - self.mean.y);
+        let q_max = q(xl, yl).max(q(xl, yh)).max(q(xh, yl)).max(q(xh, yh));
+        let q_min = if xl <= 0.0 && 0.0 <= xh && yl <= 0.0 && 0.0 <= yh {
+            0.0
+        } else {
+            let on_x = |x: f64| q(x, (-self.b * x / self.c).clamp(yl, yh));
+            let on_y = |y: f64| q((-self.b * y / self.a).clamp(xl, xh), y);
+            on_x(xl).min(on_x(xh)).min(on_y(yl)).min(on_y(yh))
+        };
+        (-0.5 * q_max - self.log_z, -0.5 * q_min - self.log_z)
     }
 
     /// -Q/2 at the centre of cell (x, y).
@@ -155,53 +177,69 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
         return out;
     }
     let log_n = libm::log(f64::from(p.n_scan));
+    if !p.switches.log_space {
+        literal_map(&dens, w, h, log_n, &mut out);
+        return out;
+    }
+    // Tile by tile: a density whose largest term over a tile is more than LSE_CUTOFF below the
+    // largest *smallest* term of any density there can be neither a cell's maximum nor inside its
+    // log-sum-exp, so it is skipped. The cells get exactly the arithmetic of a direct evaluation
+    // (max over the densities, then the sum in density order), bit for bit.
     let wu = w as usize;
-    // Row buffers: every density's term over the row, the row's maxima and sums. The arithmetic
-    // per cell is that of a direct evaluation (max, then the sum in density order), laid out so
-    // the term and max passes vectorise.
-    let mut terms = vec![0.0f64; dens.len() * wu];
-    let mut max = vec![0.0f64; wu];
-    let mut sum = vec![0.0f64; wu];
-    for y in 0..h {
-        let row = &mut out[y as usize * wu..][..wu];
-        if !p.switches.log_space {
-            for (x, cell) in row.iter_mut().enumerate() {
-                // Literal: linear densities with their continuous constant, normalised by the
-                // linear sum over the map; exp underflows to 0 far out.
-                let x = x as u32;
-                let s: f64 = dens
-                    .iter()
-                    .map(|d| {
-                        libm::exp(d.log_kernel(x, y) + d.log_const)
-                            / libm::exp(d.log_z + d.log_const)
-                    })
-                    .sum();
-                *cell = (libm::log(s) - log_n) as f32;
-            }
-            continue;
-        }
-        for (d, t) in dens.iter().zip(terms.chunks_exact_mut(wu)) {
-            d.log_terms_row(y, t);
-        }
-        max.fill(f64::NEG_INFINITY);
-        for t in terms.chunks_exact(wu) {
-            for (m, v) in max.iter_mut().zip(t) {
-                *m = m.max(*v);
-            }
-        }
-        sum.fill(0.0);
-        for t in terms.chunks_exact(wu) {
-            for ((s, m), v) in sum.iter_mut().zip(&max).zip(t) {
-                if *v > *m - LSE_CUTOFF {
-                    *s += libm::exp(*v - *m);
+    let mut active: Vec<&Density> = Vec::with_capacity(dens.len());
+    let mut terms = vec![0.0f64; dens.len() * TILE as usize];
+    let (mut max, mut sum) = ([0.0f64; TILE as usize], [0.0f64; TILE as usize]);
+    for ty in (0..h).step_by(TILE as usize) {
+        let y1 = (ty + TILE).min(h);
+        for tx in (0..w).step_by(TILE as usize) {
+            let x1 = (tx + TILE).min(w);
+            let n = (x1 - tx) as usize;
+            let bounds: Vec<(f64, f64)> = dens.iter().map(|d| d.tile_bounds(tx, x1, ty, y1)).collect();
+            let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
+            active.clear();
+            active.extend(dens.iter().zip(&bounds).filter(|(_, b)| b.1 >= floor - LSE_CUTOFF - TILE_MARGIN).map(|(d, _)| d));
+            for y in ty..y1 {
+                let t = &mut terms[..active.len() * n];
+                for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
+                    d.log_terms(tx, y, row);
+                }
+                let (max, sum) = (&mut max[..n], &mut sum[..n]);
+                max.fill(f64::NEG_INFINITY);
+                for row in t.chunks_exact(n) {
+                    for (m, v) in max.iter_mut().zip(row) {
+                        *m = m.max(*v);
+                    }
+                }
+                sum.fill(0.0);
+                for row in t.chunks_exact(n) {
+                    for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
+                        if *v > *m - LSE_CUTOFF {
+                            *s += libm::exp(*v - *m);
+                        }
+                    }
+                }
+                let cells = &mut out[y as usize * wu + tx as usize..][..n];
+                for ((cell, m), s) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
+                    *cell = (*m + libm::log(*s) - log_n) as f32;
                 }
             }
         }
-        for ((cell, m), s) in row.iter_mut().zip(&max).zip(&sum) {
-            *cell = (*m + libm::log(*s) - log_n) as f32;
-        }
     }
     out
+}
+
+/// The paper's letter: linear densities with their continuous constant, normalised by their
+/// linear sum over the map; exp underflows to 0 (ln P = -inf) far from the bands.
+fn literal_map(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
+    for y in 0..h {
+        for x in 0..w {
+            let s: f64 = dens
+                .iter()
+                .map(|d| libm::exp(d.log_kernel(x, y) + d.log_const) / libm::exp(d.log_z + d.log_const))
+                .sum();
+            out[y as usize * w as usize + x as usize] = (libm::log(s) - log_n) as f32;
+        }
+    }
 }
 
 /// The target probability map during a mission, as a resource.
