@@ -139,5 +139,46 @@ fn missions(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, parts, missions);
+fn scaling(c: &mut Criterion) {
+    use bevy_app::App;
+    let mut g = c.benchmark_group("scaling");
+    g.measurement_time(Duration::from_secs(10)).sample_size(10);
+    for (name, text) in [
+        ("paper 1000x1000", include_str!("../scenarios/paper.ron")),
+        ("large 4000x4000", include_str!("../scenarios/large.ron")),
+    ] {
+        let s = parse_scenario(text, "bench.ron".as_ref()).expect("valid");
+        let prepared = PreparedWorld::new(&s, 7).expect("world");
+        let _ = prepared.prior(&Mtpm);
+        // 200 steps of 4 UAVs from take-off, the App built outside the timing.
+        g.bench_function(format!("200 steps, {name}"), |bch| {
+            bch.iter_batched(
+                || {
+                    let mut app = App::new();
+                    app.add_plugins(
+                        SwarmSearchPlugin::from_prepared(prepared.clone(), &Mtpm).with_recording(
+                            Recording {
+                                steps: false,
+                                tracks: false,
+                            },
+                        ),
+                    );
+                    app.finish();
+                    app.cleanup();
+                    app
+                },
+                |mut app| {
+                    for _ in 0..200 {
+                        app.update();
+                    }
+                    app
+                },
+                criterion::BatchSize::PerIteration,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, parts, missions, scaling);
 criterion_main!(benches);

@@ -167,7 +167,7 @@ impl Plugin for SwarmSearchPlugin {
         let p: Params = prepared.params.clone();
         let spec = &prepared.world;
         let cells = spec.width as usize * spec.height as usize;
-        let prior = prepared.prior(self.method);
+        let prior = prepared.take_prior(self.method);
 
         app.add_message::<TargetCaptured>()
             .add_message::<UavReturning>()
@@ -179,11 +179,7 @@ impl Plugin for SwarmSearchPlugin {
         if p.scoring == crate::scenario::Scoring::Crescent {
             world.insert_resource(Crescents::new(p.r_uav));
         }
-        world.insert_resource(ProbabilityMap::new(
-            spec.width,
-            spec.height,
-            prior.as_ref().clone(),
-        ));
+        world.insert_resource(ProbabilityMap::new(spec.width, spec.height, prior));
         world.insert_resource(PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise));
         world.insert_resource(CoverageMap::new(cells));
         world.insert_resource(StepMetrics::default());

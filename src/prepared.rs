@@ -44,6 +44,21 @@ impl PreparedWorld {
         }))
     }
 
+    /// The initial log-probability map of `method` for a mission to own: taken out of the cache
+    /// (no copy when nothing else holds it), or computed. A later [`Self::prior`] recomputes it,
+    /// bit for bit; this keeps a mission's memory at one map, not two.
+    pub fn take_prior(&self, method: &dyn PriorMethod) -> Vec<f32> {
+        let cached = {
+            let mut cache = self.priors.lock().unwrap_or_else(|e| e.into_inner());
+            let at = cache.iter().position(|(n, _)| *n == method.name());
+            at.map(|i| cache.swap_remove(i).1)
+        };
+        match cached {
+            Some(map) => Arc::try_unwrap(map).unwrap_or_else(|shared| shared.as_ref().clone()),
+            None => initial_log_map(&self.world, method, &self.params),
+        }
+    }
+
     /// The initial log-probability map of `method` on this world, computed on first use.
     pub fn prior(&self, method: &dyn PriorMethod) -> Arc<Vec<f32>> {
         let mut cache = self.priors.lock().unwrap_or_else(|e| e.into_inner());

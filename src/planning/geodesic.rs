@@ -38,15 +38,15 @@ pub struct FreeMask {
     pub width: u32,
     /// Ly.
     pub height: u32,
-    /// Row-major (`y * width + x`), true where the cell centre is clear.
-    pub free: Vec<bool>,
+    /// Row-major (`y * width + x`) bits, set where the cell centre is clear.
+    bits: Vec<u64>,
 }
 
 impl FreeMask {
     /// Rasterise the obstacles' R_safe margins: each obstacle touches only its bounding box.
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
         let (w, h) = (world.width as i64, world.height as i64);
-        let mut free = vec![true; (w * h) as usize];
+        let mut bits = vec![u64::MAX; ((w * h) as usize).div_ceil(64)];
         for o in &world.obstacles {
             let reach = o.radius + r_safe;
             let x0 = ((o.centre.x - reach).floor() as i64).clamp(0, w);
@@ -57,7 +57,8 @@ impl FreeMask {
                 for x in x0..x1 {
                     let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
                     if o.boundary_distance(c) < r_safe {
-                        free[(y * w + x) as usize] = false;
+                        let i = (y * w + x) as usize;
+                        bits[i / 64] &= !(1u64 << (i % 64));
                     }
                 }
             }
@@ -65,8 +66,24 @@ impl FreeMask {
         Self {
             width: world.width,
             height: world.height,
-            free,
+            bits,
         }
+    }
+
+    /// Whether cell `i` satisfies S_o.
+    #[inline]
+    pub fn is_free(&self, i: usize) -> bool {
+        self.bits[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// Whether the map has no cells (never: maps are at least 8 x 8).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 
     /// The cell index containing point `p`, if it is on the map.
@@ -91,17 +108,17 @@ impl FreeMask {
     fn cuts_corner(&self, c: IVec2, d: IVec2) -> bool {
         d.x != 0
             && d.y != 0
-            && (!self.free[self.idx(IVec2::new(c.x + d.x, c.y))]
-                || !self.free[self.idx(IVec2::new(c.x, c.y + d.y))])
+            && (!self.is_free(self.idx(IVec2::new(c.x + d.x, c.y)))
+                || !self.is_free(self.idx(IVec2::new(c.x, c.y + d.y))))
     }
 }
 
 /// Cells reachable from the cells of `from` through free cells (8-neighbour, no corner cutting).
 pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
-    let mut seen = vec![false; mask.free.len()];
+    let mut seen = vec![false; mask.len()];
     let mut stack: Vec<IVec2> = Vec::new();
     for p in from {
-        if let Some(i) = mask.index_of(*p).filter(|&i| mask.free[i]) {
+        if let Some(i) = mask.index_of(*p).filter(|&i| mask.is_free(i)) {
             seen[i] = true;
             stack.push(IVec2::new(
                 (i % mask.width as usize) as i32,
@@ -116,7 +133,7 @@ pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
                 continue;
             }
             let i = mask.idx(n);
-            if seen[i] || !mask.free[i] || mask.cuts_corner(c, d) {
+            if seen[i] || !mask.is_free(i) || mask.cuts_corner(c, d) {
                 continue;
             }
             seen[i] = true;
@@ -143,7 +160,7 @@ impl GeodesicField {
     /// Shortest paths from every airport cell over the whole map (once per world).
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
         let mask = FreeMask::new(world, r_safe);
-        let n = mask.free.len();
+        let n = mask.len();
         // Dial's bucket queue: integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1
         // buckets indexed by distance holds every open cell; distances are exactly Dijkstra's.
         let ring = (MAX_STEP + 1) as usize;
@@ -168,14 +185,14 @@ impl GeodesicField {
                     continue; // superseded by a shorter path
                 }
                 let c = IVec2::new((i % w) as i32, (i / w) as i32);
-                let here_free = mask.free[i];
+                let here_free = mask.is_free(i);
                 for dir in NEIGHBOURS {
                     let nb = c + dir;
                     if !mask.in_map(nb) {
                         continue;
                     }
                     let j = mask.idx(nb);
-                    let both_free = here_free && mask.free[j];
+                    let both_free = here_free && mask.is_free(j);
                     if both_free && mask.cuts_corner(c, dir) {
                         continue;
                     }
@@ -222,7 +239,7 @@ impl GeodesicField {
                 continue;
             }
             let j = self.mask.idx(nb);
-            let both_free = self.mask.free[i] && self.mask.free[j];
+            let both_free = self.mask.is_free(i) && self.mask.is_free(j);
             if both_free && self.mask.cuts_corner(c, dir) {
                 continue;
             }

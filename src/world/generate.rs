@@ -141,7 +141,7 @@ fn draw(
             let sealed = t
                 .samples(ORBIT_SAMPLES)
                 .filter_map(cell)
-                .any(|c| free.free[c] && !reached[c]);
+                .any(|c| free.is_free(c) && !reached[c]);
             if sealed {
                 return Err(format!(
                     "target {i}'s orbit is sealed off from the airports"
