@@ -231,9 +231,26 @@ fn batch_report_has_batch_figures_and_comparisons() {
         "43.3%",
         "39.1%",
         "world seeds: 0: 1000",
+        "+14.6%",
+        "+10.7%",
+        " pp [",
+        "one example world (seed 11)",
     ] {
         assert!(html.contains(needle), "html lacks {needle:?}");
     }
+    // Player frames are full-size PNGs, so the header line in them stays legible.
+    let player = html
+        .split("var FRAMES=[\"data:image/png;base64,")
+        .nth(1)
+        .unwrap();
+    let first = player.split('"').next().unwrap();
+    let bytes = base64::Engine::decode(&base64::engine::general_purpose::STANDARD, first).unwrap();
+    let info = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let (w, h) = (info.info().width, info.info().height);
+    assert_eq!((w, h), replay::SMALL);
+    assert_eq!(replay::SMALL, replay::SIZE);
     for name in ["per_world", "differences", "paths", "replay"] {
         assert!(html.contains(&format!("id=\"fig-{name}\"")));
     }

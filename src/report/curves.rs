@@ -129,7 +129,7 @@ pub fn coverage<DB: DrawingBackend>(
                     + PathElement::new(vec![(14, 0), (22, 0)], col.stroke_width(2))
             });
     }
-    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().rd()
 }
 
@@ -170,7 +170,7 @@ pub fn captured<DB: DrawingBackend>(
             .label(c.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(2)));
     }
-    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().rd()
 }
 
@@ -184,17 +184,26 @@ pub fn obstacle_distance<DB: DrawingBackend>(
         return Ok(());
     };
     let (r_safe, r_rep) = (first.run.world.r_safe, first.run.world.r_rep);
-    let top = curves
+    let data_max = curves
         .iter()
         .flat_map(|c| c.run.steps.iter().filter_map(|r| r.min_obstacle_distance))
-        .fold(r_rep * 3.0, f64::max)
-        .min(r_rep * 8.0);
+        .fold(0.0, f64::max);
+    // Show the whole curve unless a far excursion would squash R_safe and R_rep to the axis.
+    let cap = r_rep * 20.0;
+    let top = data_max.max(r_rep * 3.0).min(cap);
+    let desc = if data_max > cap {
+        format!("distance to nearest obstacle (cells; clipped at {cap})")
+    } else {
+        "distance to nearest obstacle (cells)".to_string()
+    };
+    // Headroom above the curves for the legend in the upper right corner.
+    let rows = curves.len() + 2;
     let mut chart = step_chart(
         root,
         "Minimum distance to an obstacle",
         curves,
-        (0.0, top * 1.05),
-        "distance to nearest obstacle (cells)",
+        (0.0, top * (1.08 + 0.07 * rows as f64)),
+        &desc,
     )?;
     for c in curves {
         let col = c.color;

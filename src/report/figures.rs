@@ -213,7 +213,7 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
     let gif = dir.join("replay.gif");
     write_atomic(&gif, &rep.gif)?;
     let cap = format!(
-        "Figure {}. Replay of the {} mission: the probability map (ln P) fading under search, UAVs (dots), targets (squares: white while free, vermillion once captured), obstacles grey. File: replay.gif.",
+        "Figure {}. Replay of the {} mission: the probability map (ln P) fading under search, UAVs (dots, coloured as in Figure 3), targets (squares: white while free, vermillion once captured), obstacles grey; Play animates, the slider picks a frame.",
         figs.len(),
         replay_run.method.to_uppercase()
     );

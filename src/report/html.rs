@@ -16,11 +16,11 @@ const PAPER_RUN: [(&str, u32, f64, f64, u32); 2] = [
     ("tpm", 1686, 0.414, 0.885, 9),
 ];
 
-const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}\
-table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}\
+const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1280px;color:#222;padding:0 1em}\
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 7px;text-align:right}\
 th{background:#eee}td:first-child,th:first-child{text-align:left}figure{margin:2em 0}\
 figure svg,figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.95em;color:#333}\
-pre{background:#f6f6f6;padding:1em;overflow:auto;max-height:30em;font-size:0.85em}.player button{margin-right:1em}";
+pre{background:#f6f6f6;padding:1em;overflow:auto;max-height:30em;font-size:0.85em}td{white-space:nowrap}td.test{white-space:normal;text-align:left;font-size:0.85em;max-width:22em}small.ci{color:#555}.paper{background:#fff8e6}th.group{text-align:left;background:#dde6f0}.player img{width:500px;max-width:100%;height:auto;image-rendering:pixelated;border:1px solid #ddd}.player button{margin-right:1em;min-width:5em}.player input{width:360px;vertical-align:middle}";
 
 const JS: &str = "(function(){var img=document.getElementById('replay-frame');if(!img)return;\
 var s=document.getElementById('replay-slider'),b=document.getElementById('replay-play'),l=document.getElementById('replay-label');\
@@ -76,6 +76,9 @@ pub fn page(input: &Input, figs: &[Figure]) -> String {
         Input::Batch(b) => batch_tables(&mut h, b),
     }
     h.push_str("<h2>Figures</h2>\n");
+    if let Input::Batch(b) = input {
+        example_note(&mut h, b);
+    }
     for f in figs {
         figure(&mut h, f);
     }
@@ -166,77 +169,168 @@ fn run_table(h: &mut String, r: &RunData) {
     h.push_str("</table>\n");
 }
 
-fn mean_ci(node: Option<&Value>, as_pct: bool) -> String {
+/// Batch metrics in display order: key, label, shown as a percentage, decimals.
+const BATCH_METRICS: [(&str, &str, bool, usize); 8] = [
+    ("captured", "targets captured", false, 2),
+    ("coverage", "coverage r_cov", true, 1),
+    ("tpm_search_rate", "TPM search rate r_TPM", true, 1),
+    ("steps", "steps k", false, 0),
+    (
+        "min_obstacle_distance",
+        "min distance to obstacle (cells)",
+        false,
+        2,
+    ),
+    ("incursions", "incursions inside R_safe", false, 2),
+    ("landed", "UAVs landed", false, 2),
+    ("lost", "UAVs lost", false, 2),
+];
+
+/// Display label, percentage flag and decimals of a batch metric.
+fn metric_info(key: &str) -> (String, bool, usize) {
+    BATCH_METRICS
+        .iter()
+        .find(|m| m.0 == key)
+        .map_or((key.replace('_', " "), false, 3), |m| {
+            (m.1.to_string(), m.2, m.3)
+        })
+}
+
+/// A mean with its 95% CI under it, e.g. `4.33` / `[2.75, 5.91]`.
+fn mean_ci(node: Option<&Value>, as_pct: bool, digits: usize) -> String {
     let Some(n) = node else { return "–".into() };
     let f = |v: Option<&Value>| {
         v.and_then(Value::as_f64).map_or("–".into(), |x| {
             if as_pct {
                 format!("{:.1}%", x * 100.0)
             } else {
-                format!("{x:.2}")
+                format!("{x:.digits$}")
             }
         })
     };
     let ci = n.get("ci95").and_then(Value::as_array);
     let ci = ci.map_or(String::new(), |a| {
-        format!(" [{}, {}]", f(a.first()), f(a.get(1)))
+        format!(
+            "<br><small class=\"ci\">[{}, {}]</small>",
+            f(a.first()),
+            f(a.get(1))
+        )
     });
     format!("{}{ci}", f(n.get("mean")))
+}
+
+/// The paper's Monte Carlo means of `method`: from the summary, else the built-in numbers.
+fn paper_batch(s: &Value, method: &str) -> (Option<f64>, Option<f64>) {
+    let node = s.pointer(&format!("/paper/{method}"));
+    let builtin = PAPER_BATCH.iter().find(|p| p.0 == method);
+    let get = |k: &str| node.and_then(|p| p.get(k)).and_then(Value::as_f64);
+    (
+        get("captured").or(builtin.map(|p| p.1)),
+        get("coverage").or(builtin.map(|p| p.2)),
+    )
 }
 
 fn batch_tables(h: &mut String, b: &BatchData) {
     let s = &b.summary;
     let _ = write!(
         h,
-        "<h2>Summary</h2>\n<p>{} runs per method, master seed {}, baseline {}. Means with 95% confidence intervals.</p>\n",
+        "<h2>Summary</h2>\n<p>{} runs (worlds) per method, master seed {}, baseline {}. Means with 95% confidence intervals in brackets; \
+the paper's Monte Carlo means (section 5) beside them.</p>\n",
         num(s.get("runs"), 0),
         num(s.get("seed"), 0),
         escape(&b.baseline.to_uppercase())
     );
-    h.push_str("<table id=\"summary\"><tr><th>method</th><th>captured</th><th>coverage</th><th>r_TPM</th><th>steps</th><th>landed</th><th>lost</th><th>incursions</th><th>paper captured</th><th>paper coverage</th></tr>\n");
+    h.push_str("<table id=\"summary\"><tr><th>method</th><th>targets captured</th><th class=\"paper\">paper captured</th>\
+<th>coverage r_cov</th><th class=\"paper\">paper coverage</th><th>r_TPM</th><th>steps k</th><th>min obstacle distance (cells)</th>\
+<th>landed</th><th>lost</th><th>incursions</th></tr>\n");
     for m in &b.methods {
         let node = |k: &str| s.pointer(&format!("/methods/{m}/{k}"));
-        let paper_node = s.pointer(&format!("/paper/{m}"));
-        let builtin = PAPER_BATCH.iter().find(|p| p.0 == m);
-        let pc = paper_node
-            .and_then(|p| p.get("captured"))
-            .and_then(Value::as_f64)
-            .or(builtin.map(|p| p.1));
-        let pv = paper_node
-            .and_then(|p| p.get("coverage"))
-            .and_then(Value::as_f64)
-            .or(builtin.map(|p| p.2));
+        let cell = |k: &str| {
+            let (_, pct, digits) = metric_info(k);
+            mean_ci(node(k), pct, digits)
+        };
+        let (pc, pv) = paper_batch(s, m);
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td class=\"paper\">{}</td><td>{}</td><td class=\"paper\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&m.to_uppercase()),
-            mean_ci(node("captured"), false),
-            mean_ci(node("coverage"), true),
-            mean_ci(node("tpm_search_rate"), true),
-            mean_ci(node("steps"), false),
-            mean_ci(node("landed"), false),
-            mean_ci(node("lost"), false),
-            mean_ci(node("incursions"), false),
+            cell("captured"),
             pc.map_or("–".into(), |v| format!("{v:.2}")),
+            cell("coverage"),
             pv.map_or("–".into(), |v| format!("{:.1}%", v * 100.0)),
+            cell("tpm_search_rate"),
+            cell("steps"),
+            cell("min_obstacle_distance"),
+            cell("landed"),
+            cell("lost"),
+            cell("incursions"),
         );
     }
-    h.push_str("</table>\n<h3>Paired comparison with the baseline</h3>\n<table id=\"comparisons\"><tr><th>method</th><th>metric</th><th>improvement</th><th>mean difference [95% CI]</th><th>p-value</th><th>test</th></tr>\n");
+    h.push_str("</table>\n<h3>Paired comparison with the baseline</h3>\n<p>Per-world differences (method minus baseline) over the same worlds; \
+differences of r_cov and r_TPM in percentage points (pp). Improvement is the relative change of the mean; the paper's figure is computed from its means.</p>\n\
+<table id=\"comparisons\">\n");
+    let (bc, bv) = paper_batch(s, &b.baseline);
     if let Some(cmp) = s.get("comparisons").and_then(Value::as_object) {
         for (m, metrics) in cmp {
-            for (k, c) in metrics.as_object().into_iter().flatten() {
+            let _ = writeln!(
+                h,
+                "<tr><th colspan=\"7\" class=\"group\">{} vs {}</th></tr>\n<tr><th>metric</th><th>mean difference [95% CI]</th><th>improvement</th>\
+<th class=\"paper\">paper</th><th>p-value</th><th>ahead / tied / behind</th><th>test</th></tr>",
+                escape(&m.to_uppercase()),
+                escape(&b.baseline.to_uppercase()),
+            );
+            let Some(metrics) = metrics.as_object() else {
+                continue;
+            };
+            let (mc, mv) = paper_batch(s, m);
+            let mut keys: Vec<&String> = metrics.keys().collect();
+            let rank = |k: &str| {
+                BATCH_METRICS
+                    .iter()
+                    .position(|x| x.0 == k)
+                    .unwrap_or(usize::MAX)
+            };
+            keys.sort_by_key(|k| (rank(k), k.as_str()));
+            for k in keys {
+                let c = &metrics[k.as_str()];
+                let (label, pct, digits) = metric_info(k);
+                let scale = if pct { 100.0 } else { 1.0 };
+                let (digits, unit) = if pct {
+                    (2, " pp")
+                } else {
+                    (digits.max(1) + 1, "")
+                };
+                let f = |v: Option<&Value>| {
+                    v.and_then(Value::as_f64)
+                        .map_or("–".into(), |x| format!("{:+.digits$}", x * scale))
+                };
                 let ci = c.get("ci95").and_then(Value::as_array);
                 let ci = ci.map_or(String::new(), |a| {
-                    format!(" [{}, {}]", num(a.first(), 3), num(a.get(1), 3))
+                    format!(" [{}, {}]", f(a.first()), f(a.get(1)))
                 });
+                let improvement = c
+                    .get("improvement_pct")
+                    .and_then(Value::as_f64)
+                    .map_or("–".into(), |v| format!("{v:+.1}%"));
+                let paper = match k.as_str() {
+                    "captured" => rel(mc, bc),
+                    "coverage" => rel(mv, bv),
+                    _ => String::new(),
+                };
+                let wtl =
+                    c.get("wins_ties_losses")
+                        .and_then(Value::as_array)
+                        .map_or("–".into(), |a| {
+                            a.iter()
+                                .map(|v| num(Some(v), 0))
+                                .collect::<Vec<_>>()
+                                .join(" / ")
+                        });
                 let _ = writeln!(
                     h,
-                    "<tr><td>{} vs {}</td><td>{}</td><td>{}%</td><td>{}{ci}</td><td>{}</td><td>{}</td></tr>",
-                    escape(&m.to_uppercase()),
-                    escape(&b.baseline.to_uppercase()),
-                    escape(k),
-                    num(c.get("improvement_pct"), 1),
-                    num(c.get("mean_diff"), 3),
+                    "<tr><td>{}</td><td>{}{unit}{ci}</td><td>{improvement}</td><td class=\"paper\">{paper}</td><td>{}</td><td>{wtl}</td><td class=\"test\">{}</td></tr>",
+                    escape(&label),
+                    f(c.get("mean_diff")),
                     num(c.get("p_value"), 4),
                     num(c.get("test"), 0),
                 );
@@ -245,6 +339,35 @@ fn batch_tables(h: &mut String, b: &BatchData) {
     }
     h.push_str("</table>\n<p>Paper (Monte Carlo, section 5): MTPM 9.63 targets captured, 43.3% coverage; TPM 8.4, 39.1%. \
 Paper single run: MTPM k = 1639, coverage 44.7%, r_TPM 97.3%, 10 captured; TPM k = 1686, 41.4%, 88.5%, 9 captured.</p>\n");
+}
+
+/// Which world the example runs (Figures 1-6 and the replay) come from.
+fn example_note(h: &mut String, b: &BatchData) {
+    let seed = b
+        .examples
+        .first()
+        .and_then(|e| e.summary.get("seed"))
+        .map(|v| num(Some(v), 0));
+    let world = seed
+        .as_ref()
+        .and_then(|s| b.rows.iter().find(|r| r.world_seed == *s))
+        .map(|r| format!("world {}, ", r.world));
+    let _ = writeln!(
+        h,
+        "<p>Figures 1 to 6 and the replay show one example world ({}seed {}) flown by every method; \
+Figures 7 and 8 cover all {} worlds.</p>",
+        world.unwrap_or_default(),
+        seed.unwrap_or_else(|| "–".into()),
+        num(b.summary.get("runs"), 0)
+    );
+}
+
+/// Relative change of `a` over `b` in percent, e.g. `+14.6%`.
+fn rel(a: Option<f64>, b: Option<f64>) -> String {
+    match (a, b) {
+        (Some(a), Some(b)) if b != 0.0 => format!("{:+.1}%", (a / b - 1.0) * 100.0),
+        _ => String::new(),
+    }
 }
 
 fn figure(h: &mut String, f: &Figure) {
@@ -268,8 +391,10 @@ fn figure(h: &mut String, f: &Figure) {
             let first = rep.frames.first().map(|p| b64(p)).unwrap_or_default();
             let _ = write!(
                 h,
-                "<div class=\"player\"><img id=\"replay-frame\" alt=\"replay\" width=\"300\" height=\"300\" src=\"data:image/png;base64,{first}\"><br>\
+                "<div class=\"player\"><img id=\"replay-frame\" alt=\"replay\" width=\"{}\" height=\"{}\" src=\"data:image/png;base64,{first}\"><br>\
 <button id=\"replay-play\" type=\"button\">Play</button><input id=\"replay-slider\" type=\"range\" min=\"0\" max=\"{}\" value=\"0\"> <span id=\"replay-label\"></span></div>\n<script>var STEP_S={step_s};var KS={:?};var FRAMES=[",
+                super::replay::SMALL.0,
+                super::replay::SMALL.1,
                 rep.frames.len().saturating_sub(1),
                 rep.ks
             );

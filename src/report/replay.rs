@@ -14,8 +14,8 @@ use super::palette;
 
 /// Size of a GIF frame (px).
 pub const SIZE: (u32, u32) = (500, 500);
-/// Size of an HTML frame (px).
-pub const SMALL: (u32, u32) = (300, 300);
+/// Size of an HTML frame (px): the GIF frame itself, so the header line stays legible.
+pub const SMALL: (u32, u32) = SIZE;
 /// Most frames in the animation.
 pub const MAX_FRAMES: usize = 80;
 
@@ -34,7 +34,7 @@ const OBSTACLE: usize = TARGET_FREE + 2;
 pub struct Replay {
     /// The GIF file.
     pub gif: Vec<u8>,
-    /// Small PNG frames for the HTML player.
+    /// PNG frames (indexed colour, `SMALL` px) for the HTML player.
     pub frames: Vec<Vec<u8>>,
     /// Mission step of each frame.
     pub ks: Vec<u32>,
@@ -156,7 +156,7 @@ pub fn render(run: &RunData, prior: &Prior) -> Result<Replay, String> {
                 ..gif::Frame::default()
             };
             enc.write_frame(&f).rd()?;
-            small.push(downscale_png(&idx, &pal)?);
+            small.push(frame_png(&idx, &pal)?);
         }
     }
     Ok(Replay {
@@ -248,10 +248,14 @@ fn frame(
     for (u, track) in run.tracks.iter().enumerate() {
         let mut c = 0;
         if let Some(t) = at(track, &mut c, k) {
-            stamp(&mut idx, to_px(t.x, t.y), 6, GRAY, |dx, dy| {
-                dx * dx + dy * dy <= 36
-            });
-            stamp(&mut idx, to_px(t.x, t.y), 5, UAV + u % 8, |dx, dy| {
+            // Keep the whole dot inside the map: UAVs sit on corner airports at take-off and landing.
+            let (px, py) = to_px(t.x, t.y);
+            let p = (
+                px.clamp(MAP_X as i32 + 6, (MAP_X + MAP) as i32 - 7),
+                py.clamp(HEADER as i32 + 6, SIZE.1 as i32 - 7),
+            );
+            stamp(&mut idx, p, 6, GRAY, |dx, dy| dx * dx + dy * dy <= 36);
+            stamp(&mut idx, p, 5, UAV + u % 8, |dx, dy| {
                 dx * dx + dy * dy <= 25
             });
         }
@@ -299,20 +303,21 @@ fn header(idx: &mut [u8], run: &RunData, k: u32) -> Result<(), String> {
     Ok(())
 }
 
-/// Nearest-neighbour downscale of an indexed frame to `SMALL`, as PNG.
-fn downscale_png(idx: &[u8], pal: &[[u8; 3]]) -> Result<Vec<u8>, String> {
+/// An indexed frame as an HTML player frame (`SMALL` px), as an indexed PNG.
+fn frame_png(idx: &[u8], pal: &[[u8; 3]]) -> Result<Vec<u8>, String> {
     let (w, h) = SMALL;
-    let mut rgb = Vec::with_capacity((w * h * 3) as usize);
+    if (w, h) == SIZE {
+        return output::encode_indexed_png(w, h, idx, pal);
+    }
+    let mut small = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
-        let sy = (y * SIZE.1 + SIZE.1 / 2) / h;
+        let sy = ((y * SIZE.1 + SIZE.1 / 2) / h).min(SIZE.1 - 1);
         for x in 0..w {
-            let sx = (x * SIZE.0 + SIZE.0 / 2) / w;
-            rgb.extend_from_slice(
-                &pal[idx[(sy.min(SIZE.1 - 1) * SIZE.0 + sx.min(SIZE.0 - 1)) as usize] as usize],
-            );
+            let sx = ((x * SIZE.0 + SIZE.0 / 2) / w).min(SIZE.0 - 1);
+            small.push(idx[(sy * SIZE.0 + sx) as usize]);
         }
     }
-    output::encode_png(w, h, &rgb)
+    output::encode_indexed_png(w, h, &small, pal)
 }
 
 #[cfg(test)]
