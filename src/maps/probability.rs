@@ -137,8 +137,14 @@ impl Density {
     /// mean when the mean is inside, else on an edge (a 1-D quadratic, clamped).
     fn tile_bounds(&self, x0: u32, x1: u32, y0: u32, y1: u32) -> (f64, f64) {
         let q = |dx: f64, dy: f64| self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy;
-        let (xl, xh) = (f64::from(x0) + 0.5 - self.mean.x, f64::from(x1) - 0.5 - self.mean.x);
-        let (yl, yh) = (f64::from(y0) + 0.5 - self.mean.y, f64::from(y1) - 0.5 - self.mean.y);
+        let (xl, xh) = (
+            f64::from(x0) + 0.5 - self.mean.x,
+            f64::from(x1) - 0.5 - self.mean.x,
+        );
+        let (yl, yh) = (
+            f64::from(y0) + 0.5 - self.mean.y,
+            f64::from(y1) - 0.5 - self.mean.y,
+        );
         let q_max = q(xl, yl).max(q(xl, yh)).max(q(xh, yl)).max(q(xh, yh));
         let q_min = if xl <= 0.0 && 0.0 <= xh && yl <= 0.0 && 0.0 <= yh {
             0.0
@@ -194,10 +200,16 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
         for tx in (0..w).step_by(TILE as usize) {
             let x1 = (tx + TILE).min(w);
             let n = (x1 - tx) as usize;
-            let bounds: Vec<(f64, f64)> = dens.iter().map(|d| d.tile_bounds(tx, x1, ty, y1)).collect();
+            let bounds: Vec<(f64, f64)> =
+                dens.iter().map(|d| d.tile_bounds(tx, x1, ty, y1)).collect();
             let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
             active.clear();
-            active.extend(dens.iter().zip(&bounds).filter(|(_, b)| b.1 >= floor - LSE_CUTOFF - TILE_MARGIN).map(|(d, _)| d));
+            active.extend(
+                dens.iter()
+                    .zip(&bounds)
+                    .filter(|(_, b)| b.1 >= floor - LSE_CUTOFF - TILE_MARGIN)
+                    .map(|(d, _)| d),
+            );
             for y in ty..y1 {
                 let t = &mut terms[..active.len() * n];
                 for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
@@ -235,7 +247,9 @@ fn literal_map(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
         for x in 0..w {
             let s: f64 = dens
                 .iter()
-                .map(|d| libm::exp(d.log_kernel(x, y) + d.log_const) / libm::exp(d.log_z + d.log_const))
+                .map(|d| {
+                    libm::exp(d.log_kernel(x, y) + d.log_const) / libm::exp(d.log_z + d.log_const)
+                })
                 .sum();
             out[y as usize * w as usize + x as usize] = (libm::log(s) - log_n) as f32;
         }
