@@ -52,9 +52,13 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         ))
     });
     write_run_dir(&dir, &prepared, &out)?;
-    // Every method's initial map on this world, for the side-by-side figure.
+    // Every method's initial map on this world, for the side-by-side figure; on maps above
+    // 4 M cells only the run's own (each map is 4 bytes a cell on disk).
+    let cells = u64::from(scenario.map.width) * u64::from(scenario.map.height);
     for m in swarmsearch::methods::METHODS {
-        write_prior(&dir, m.name(), &prepared.prior(*m))?;
+        if cells <= 4_000_000 || m.name() == method.name() {
+            write_prior(&dir, m.name(), &prepared.prior(*m))?;
+        }
     }
     let s = &out.summary;
     println!(
