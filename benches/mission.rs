@@ -85,23 +85,36 @@ fn missions(c: &mut Criterion) {
     let mut g = c.benchmark_group("mission");
     g.measurement_time(Duration::from_secs(10)).sample_size(10);
     for m in [&Mtpm as &dyn PriorMethod, &Tpm] {
-        let _ = prepared.prior(m);
-        g.bench_function(format!("paper mission {} (maps cached)", m.name()), |bch| {
-            bch.iter(|| {
-                black_box(
-                    run_mission(
-                        &prepared,
-                        m,
-                        Recording {
-                            steps: false,
-                            tracks: false,
-                        },
-                    )
-                    .summary
-                    .captured,
+        // The stepping alone: world, maps and App built outside the timing.
+        g.bench_function(
+            format!("paper mission {} (stepping only)", m.name()),
+            |bch| {
+                bch.iter_batched(
+                    || {
+                        let _ = prepared.prior(m);
+                        let mut app = bevy_app::App::new();
+                        app.add_plugins(
+                            SwarmSearchPlugin::from_prepared(prepared.clone(), m).with_recording(
+                                Recording {
+                                    steps: false,
+                                    tracks: false,
+                                },
+                            ),
+                        );
+                        app.finish();
+                        app.cleanup();
+                        app
+                    },
+                    |mut app| {
+                        while app.world().resource::<Mission>().ended.is_none() {
+                            app.update();
+                        }
+                        app
+                    },
+                    criterion::BatchSize::PerIteration,
                 )
-            })
-        });
+            },
+        );
     }
     g.bench_function(
         "paper mission mtpm end to end (world, maps, geodesic)",
