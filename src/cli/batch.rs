@@ -8,9 +8,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 use swarmsearch::experiment::aggregate::table;
-use swarmsearch::experiment::files::{Manifest, write_batch_dir};
+use swarmsearch::experiment::batch::run_batch_with;
+use swarmsearch::experiment::files::{
+    Manifest, PartialBatch, ResumeError, check_finished, partial_dir, remove_partial_files,
+};
 use swarmsearch::experiment::sweep::{Vary, run_sweep, sweep_csv};
-use swarmsearch::experiment::{BatchSpec, Progress, RunRow, Shard, run_batch};
+use swarmsearch::experiment::{BatchSpec, Progress, RunRow, Shard};
 use swarmsearch::methods::PriorMethod;
 
 /// Options shared by `batch` and `sweep`.
@@ -45,9 +48,12 @@ pub struct BatchArgs {
     /// Also write every run's per-step series (steps.csv, long format).
     #[arg(long)]
     pub steps: bool,
-    /// Replace an existing output directory.
+    /// Replace an existing output directory (and discard an interrupted batch's runs).
     #[arg(long)]
     pub force: bool,
+    /// Finish an interrupted batch: run only the runs it lacks (same arguments required).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
     /// Do not draw the figures and report.html.
     #[arg(long)]
     pub no_report: bool,
@@ -249,7 +255,7 @@ pub fn batch(a: BatchArgs) -> Result<(), Failure> {
     if let (None, Some(s)) = (&a.out, spec.shard) {
         dir = PathBuf::from(format!("{}-shard{}of{}", dir.display(), s.index, s.count));
     }
-    run_and_write(&spec, &manifest, &dir, a.force)?;
+    run_and_write(&spec, &manifest, &dir, a.force, a.resume)?;
     if !a.no_report {
         super::report(&dir)?;
     }
@@ -261,24 +267,65 @@ fn run_and_write(
     manifest: &Manifest,
     dir: &Path,
     force: bool,
+    resume: bool,
 ) -> Result<(), Failure> {
-    if dir.exists() && !force {
-        return Err(Failure::Input(format!(
-            "{}: exists already; use --force to replace it, or --out elsewhere",
-            dir.display()
-        )));
+    let resume_err = |e: ResumeError| Failure::Input(e.to_string());
+    if dir.exists() {
+        if resume {
+            // Finished already (perhaps killed after its last rename): nothing to run.
+            check_finished(dir, manifest, spec.steps).map_err(resume_err)?;
+            remove_partial_files(dir);
+            println!("{}: the batch is complete already", dir.display());
+            return Ok(());
+        }
+        if !force {
+            return Err(Failure::Input(format!(
+                "{}: exists already; use --force to replace it, or --out elsewhere",
+                dir.display()
+            )));
+        }
     }
+    let stage = partial_dir(dir);
+    let partial = if resume {
+        match PartialBatch::resume(dir, spec, manifest).map_err(resume_err)? {
+            Some(p) => {
+                eprintln!(
+                    "resuming {}: {} run(s) done, running the rest",
+                    dir.display(),
+                    p.done.len()
+                );
+                p
+            }
+            None => {
+                eprintln!(
+                    "{}: no interrupted batch to resume; starting it",
+                    dir.display()
+                );
+                PartialBatch::create(dir, spec, manifest)?
+            }
+        }
+    } else {
+        if stage.join("resume.json").exists() && !force {
+            return Err(Failure::Input(format!(
+                "{}: an interrupted batch is there; use --resume to finish it, or --force to \
+                 start over",
+                stage.display()
+            )));
+        }
+        PartialBatch::create(dir, spec, manifest)?
+    };
     let start = Instant::now();
-    let bar = Bar::new((manifest.worlds.len() * spec.methods.len()) as u64);
-    let results = run_batch(spec, &bar)
+    let total = manifest.worlds.len() * spec.methods.len();
+    let bar = Bar::new(total.saturating_sub(partial.done.len()) as u64);
+    let results = run_batch_with(spec, &bar, &|w, m| partial.is_done(w, m), &partial)
         .map_err(|e| Failure::Input(format!("{}: {e}", manifest.scenario.name)))?;
     bar.finish();
-    let summary = write_batch_dir(dir, spec, &results, manifest, force)?;
+    let ran = results.len();
+    let summary = partial.finish(dir, results, manifest, force)?;
     print!("{}", table(&summary));
     println!(
-        "wrote {} ({} runs in {:.2} s on {} threads)",
+        "wrote {} ({ran} runs in {:.2} s on {} threads)",
         dir.display(),
-        results.len(),
         start.elapsed().as_secs_f64(),
         spec.jobs
     );
@@ -304,6 +351,7 @@ pub fn paper() -> Result<(), Failure> {
         out: Some(PathBuf::from("results/paper")),
         steps: false,
         force: true,
+        resume: false,
         no_report: false,
     };
     let (mut spec, manifest) = spec(&a)?;
@@ -311,7 +359,7 @@ pub fn paper() -> Result<(), Failure> {
     println!(
         "swarmsearch: the paper's comparison (scenarios/paper.ron, {runs} worlds, mtpm vs tpm)"
     );
-    run_and_write(&spec, &manifest, Path::new("results/paper"), true)?;
+    run_and_write(&spec, &manifest, Path::new("results/paper"), true, false)?;
     super::report(Path::new("results/paper"))
 }
 
@@ -323,6 +371,11 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         .map(|v| Vary::parse(v))
         .collect::<Result<_, _>>()
         .map_err(Failure::Input)?;
+    if a.batch.resume {
+        return Err(Failure::Input(
+            "--resume is for `batch`; a sweep is rerun whole".into(),
+        ));
+    }
     let (spec, manifest) = spec(&a.batch)?;
     let dir = default_out(&a.batch, &spec.scenario.name, "sweep");
     if dir.exists() && !a.batch.force {

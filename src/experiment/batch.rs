@@ -183,6 +183,9 @@ pub enum BatchError {
     /// Thread pool.
     #[error("cannot start {0} worker threads")]
     Pool(usize),
+    /// A finished run could not be written.
+    #[error(transparent)]
+    Output(crate::output::OutputError),
 }
 
 /// Receives completed runs (in completion order) for progress display.
@@ -195,10 +198,42 @@ impl Progress for () {
     fn done(&self, _: &RunRow) {}
 }
 
+/// Receives each finished run as soon as it completes (from worker threads), e.g. to write it
+/// to disk so that an interrupted batch can be resumed. An error stops the batch.
+pub trait Sink: Sync {
+    /// A run finished; `result.output` holds its full record when the spec keeps it.
+    fn finished(&self, result: &RunResult) -> Result<(), crate::output::OutputError>;
+    /// Whether the sink has kept what it needs of each run's full output, so that the batch
+    /// can drop it at once instead of returning it.
+    fn consumes(&self) -> bool {
+        false
+    }
+}
+
+impl Sink for () {
+    fn finished(&self, _: &RunResult) -> Result<(), crate::output::OutputError> {
+        Ok(())
+    }
+}
+
 /// Run the batch (this shard's worlds) in parallel; results sorted by (world, method order).
 pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunResult>, BatchError> {
+    run_batch_with(spec, progress, &|_, _| false, &())
+}
+
+/// [`run_batch`], skipping the (world, method) pairs for which `skip` is true and handing each
+/// finished run to `sink` as it completes. Returns the runs it made, sorted by (world, method
+/// order); with a sink that keeps outputs, callers may drop them from the results.
+pub fn run_batch_with(
+    spec: &BatchSpec,
+    progress: &dyn Progress,
+    skip: &(dyn Fn(u32, &str) -> bool + Sync),
+    sink: &dyn Sink,
+) -> Result<Vec<RunResult>, BatchError> {
+    let stop = std::sync::atomic::AtomicBool::new(false);
     let worlds: Vec<u32> = (0..spec.runs)
         .filter(|w| spec.shard.is_none_or(|s| s.owns(*w)))
+        .filter(|w| spec.methods.iter().any(|m| !skip(*w, m.name())))
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.max(1))
@@ -208,6 +243,9 @@ pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunRes
         worlds
             .par_iter()
             .map(|&w| {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Ok(Vec::new());
+                }
                 let seed = world_seed(spec.seed, u64::from(w));
                 let prepared = PreparedWorld::new(&spec.scenario, seed).map_err(|source| {
                     BatchError::Generate {
@@ -221,21 +259,35 @@ pub fn run_batch(spec: &BatchSpec, progress: &dyn Progress) -> Result<Vec<RunRes
                     steps: keep,
                     tracks: spec.example && w == 0,
                 };
-                let results = spec
-                    .methods
-                    .iter()
-                    .map(|m| {
-                        let out = run_mission(&prepared, *m, recording);
-                        let row = RunRow::new(w, &out.summary);
-                        progress.done(&row);
+                let mut results = Vec::new();
+                for m in spec.methods.iter().filter(|m| !skip(w, m.name())) {
+                    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        break;
+                    }
+                    let out = run_mission(&prepared, *m, recording);
+                    let row = RunRow::new(w, &out.summary);
+                    let result = RunResult {
+                        row,
+                        wall_ms: out.summary.wall_ms,
+                        output: keep.then_some(out),
+                        prepared: (spec.example && w == 0).then(|| prepared.clone()),
+                    };
+                    if let Err(e) = sink.finished(&result) {
+                        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                        return Err(BatchError::Output(e));
+                    }
+                    progress.done(&result.row);
+                    let result = if sink.consumes() {
                         RunResult {
-                            row,
-                            wall_ms: out.summary.wall_ms,
-                            output: keep.then_some(out),
-                            prepared: (spec.example && w == 0).then(|| prepared.clone()),
+                            output: None,
+                            prepared: None,
+                            ..result
                         }
-                    })
-                    .collect();
+                    } else {
+                        result
+                    };
+                    results.push(result);
+                }
                 Ok(results)
             })
             .collect()

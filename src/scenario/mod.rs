@@ -5,6 +5,7 @@
 //! [`Profile`] (MODEL.md section 7b): `None` means "whatever the profile says".
 
 mod load;
+mod render;
 mod resolve;
 mod set;
 mod validate;
@@ -12,6 +13,7 @@ mod validate;
 pub use load::{
     ScenarioError, check, load_scenario, parse_scenario, parse_unchecked, parse_with_sets,
 };
+pub use render::{edit_distance, nearest, path_at};
 pub use resolve::{Params, ReturnPath, Switches};
 pub use set::{apply_sets, override_fields};
 pub use validate::{Problem, airport_points};

@@ -63,8 +63,11 @@ fn navigate<'a>(mut at: &'a mut Value, path: &str) -> Result<&'a mut Value, Stri
         };
         if !map.contains_key(seg) {
             let valid: Vec<&str> = map.keys().map(String::as_str).collect();
+            let hint = super::render::nearest(seg, valid.iter().copied())
+                .map(|n| format!("did you mean {n:?}? "))
+                .unwrap_or_default();
             return Err(format!(
-                "no field {seg:?} here; valid fields: {}",
+                "no field {seg:?} here; {hint}valid fields: {}",
                 valid.join(", ")
             ));
         }

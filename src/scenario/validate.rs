@@ -168,7 +168,7 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
             && (0.0..=h).contains(&a.1))
         {
             c.fail(
-                "airports",
+                &format!("airports[{i}]"),
                 format!("airport {i} at {a:?} is outside the map [0, {w}] x [0, {h}]"),
             );
         }
