@@ -119,59 +119,6 @@ pub fn write_rows(
     Ok(summary)
 }
 
-/// Write a batch's directory at `dir` (through a staging directory).
-pub fn write_batch_dir(
-    dir: &Path,
-    spec: &BatchSpec,
-    results: &[RunResult],
-    manifest: &Manifest,
-    replace: bool,
-) -> Result<BatchSummary, OutputError> {
-    let stage = staging(dir);
-    if stage.exists() {
-        std::fs::remove_dir_all(&stage).map_err(|source| OutputError {
-            path: stage.clone(),
-            source,
-        })?;
-    }
-    let rows: Vec<RunRow> = results.iter().map(|r| r.row.clone()).collect();
-    let summary = write_rows(&stage, &rows, manifest)?;
-    let timings: Vec<TimingRow> = results
-        .iter()
-        .map(|r| TimingRow {
-            world: r.row.world,
-            method: &r.row.method,
-            wall_ms: r.wall_ms,
-        })
-        .collect();
-    write_atomic(&stage.join("timings.csv"), &csv_bytes(&timings))?;
-    if spec.steps {
-        let long: Vec<LongStepRow> = results
-            .iter()
-            .filter_map(|r| r.output.as_ref().map(|o| (r, o)))
-            .flat_map(|(r, o)| {
-                o.record
-                    .steps
-                    .iter()
-                    .map(move |s| LongStepRow::new(r.row.world, &r.row.method, s))
-            })
-            .collect();
-        write_atomic(&stage.join("steps.csv"), &csv_bytes(&long))?;
-    }
-    for r in results.iter().filter(|r| r.row.world == 0) {
-        if let (Some(out), Some(prepared)) = (&r.output, &r.prepared) {
-            let ex = stage.join("example").join(&r.row.method);
-            write_run_dir(&ex, prepared, out)?;
-            // Every example directory holds the priors of every method, for side-by-side figures.
-            for m in &spec.methods {
-                write_prior(&ex, m.name(), &prepared.prior(*m))?;
-            }
-        }
-    }
-    publish(&stage, dir, replace)?;
-    Ok(summary)
-}
-
 /// What a batch is, for `--resume`: everything that decides its rows.
 #[derive(Debug, Clone, Serialize)]
 struct Identity<'a> {
