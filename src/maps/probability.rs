@@ -20,9 +20,11 @@ const LSE_CUTOFF: f64 = 40.0;
 const TILE: u32 = 32;
 /// Slack (nats) on the tile bounds, far above their rounding error.
 const TILE_MARGIN: f64 = 1.0;
-/// A cell whose P is below e^-46 (1e-20) of the total is left out of the running sum behind r_TPM:
-/// over a whole mission (8,000 UAV-steps of 7,850 cells) that changes r_TPM by under 1e-12.
-const NEGLIGIBLE_SHARE: f64 = 46.0;
+/// A cell whose P is below e^-25 (1.4e-11) of the total is left out of the running sum behind
+/// r_TPM. A search removes at most lambda_P of a cell, so a UAV-step loses at most
+/// 7,850 x 0.1 x 1.4e-11 = 1.1e-8 of the total this way: 9e-5 over a whole paper mission in the
+/// worst case; measured on paper world 7, r_TPM moved by at most 1.5e-6. Decisions never read it.
+const NEGLIGIBLE_SHARE: f64 = 25.0;
 
 /// e^x for -69 <= x <= 0 (clamped to e^-69 below), to about 2e-7 relative error, in plain IEEE arithmetic (so the same on every
 /// machine): 2^(x log2 e) split into an integer power, set in the exponent bits, and a degree-5
