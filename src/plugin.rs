@@ -179,12 +179,7 @@ impl Plugin for SwarmSearchPlugin {
         if p.scoring == crate::scenario::Scoring::Crescent {
             world.insert_resource(Crescents::new(p.r_uav));
         }
-        let prob = if p.switches.log_space && !spec.targets.is_empty() {
-            ProbabilityMap::with_total(spec.width, spec.height, prior, spec.targets.len() as f64)
-        } else {
-            ProbabilityMap::new(spec.width, spec.height, prior)
-        };
-        world.insert_resource(prob);
+        world.insert_resource(ProbabilityMap::new(spec.width, spec.height, prior));
         world.insert_resource(PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise));
         world.insert_resource(CoverageMap::new(cells));
         world.insert_resource(StepMetrics::default());

@@ -279,13 +279,6 @@ impl ProbabilityMap {
     /// Start a mission from an initial log map.
     pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
         let sum0: f64 = log_p.iter().map(|&l| libm::exp(f64::from(l))).sum();
-        Self::with_total(width, height, log_p, sum0)
-    }
-
-    /// Start a mission from an initial log map whose total is known: with full-support densities
-    /// each normalised over the map, the total is the number of targets (to the f32 rounding of
-    /// the stored logarithms, ~1e-7), which saves an exp per cell.
-    pub fn with_total(width: u32, height: u32, log_p: Vec<f32>, sum0: f64) -> Self {
         let negligible = if sum0 > 0.0 {
             (libm::log(sum0) - NEGLIGIBLE_SHARE) as f32
         } else {
