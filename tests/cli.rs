@@ -288,3 +288,26 @@ fn literal_profile_runs_on_a_small_paper_world() {
     assert_eq!(summary["switches"]["hard_constraints"], false);
     assert_eq!(summary["switches"]["e_reserve"], 0.0);
 }
+
+#[test]
+fn validate_reports_an_impossible_generator_at_its_world_section() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarmsearch"))
+        .args([
+            "validate",
+            "paper",
+            "--set",
+            "world.obstacles=900",
+            "--set",
+            "world.max_tries=3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("paper:13:5: world:"), "{err}");
+    assert!(
+        err.contains("no world satisfying its constraints in 3 tries"),
+        "{err}"
+    );
+    assert!(err.contains("world.max_tries"), "{err}");
+}

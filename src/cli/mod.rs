@@ -54,7 +54,12 @@ pub const EMBEDDED: &[(&str, &str)] = &[
 
 /// Read a scenario from a file, or from the embedded copies by name, and apply `--set`s.
 pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
-    let text = match std::fs::read_to_string(path) {
+    parse_with_sets(&read_text(path)?, path, sets)
+}
+
+/// The text of a scenario file, or of the embedded scenario of that name.
+fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    Ok(match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => {
             let name = path.to_string_lossy();
@@ -68,8 +73,39 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
                 }
             }
         }
-    };
-    parse_with_sets(&text, path, sets)
+    })
+}
+
+/// `validate`: the file's values, then its world: a generator whose constraints cannot be met
+/// for the scenario's seed is reported at `world`, over its source line.
+fn validate(path: &Path, sets: &[String]) -> Result<(), Failure> {
+    let s = load(path, sets)?;
+    if let Err(e) = swarmsearch::world::build_world(&s, s.seed) {
+        let text = read_text(path).ok();
+        let problem = swarmsearch::scenario::Problem {
+            path: "world".into(),
+            message: format!("{e} (seed {})", s.seed),
+            position: text
+                .as_deref()
+                .and_then(|t| swarmsearch::scenario::locate(t, "world")),
+        };
+        return Err(ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            problems: vec![problem],
+            text,
+        }
+        .into());
+    }
+    println!(
+        "{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)",
+        path.display(),
+        s.name,
+        s.method,
+        s.uavs.count,
+        s.map.width,
+        s.map.height
+    );
+    Ok(())
 }
 
 /// Parse the command line and run; returns the exit status.
@@ -77,19 +113,7 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(args),
-        Some(Command::Validate { scenario, sets }) => load(&scenario, &sets)
-            .map(|s| {
-                println!(
-                    "{}: valid scenario {:?} (method {}, {} UAVs, {} x {} map)",
-                    scenario.display(),
-                    s.name,
-                    s.method,
-                    s.uavs.count,
-                    s.map.width,
-                    s.map.height
-                );
-            })
-            .map_err(|e| Failure::Input(e.to_string())),
+        Some(Command::Validate { scenario, sets }) => validate(&scenario, &sets),
         Some(Command::Report { dir }) => report(&dir),
         Some(Command::Batch(a)) => batch::batch(a),
         Some(Command::Sweep(a)) => batch::sweep(a),

@@ -16,7 +16,7 @@ pub use load::{
 pub use render::{edit_distance, nearest, path_at};
 pub use resolve::{Params, ReturnPath, Switches};
 pub use set::{apply_sets, override_fields};
-pub use validate::{Problem, airport_points};
+pub use validate::{Problem, airport_points, locate};
 
 use serde::{Deserialize, Serialize};
 

@@ -243,7 +243,7 @@ pub fn airport_points(s: &Scenario) -> Vec<(f64, f64)> {
 }
 
 /// Find where a field path is written in RON text: each segment's `name:` in turn.
-pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let mut from = 0;
     let mut found = None;
     for seg in path.split('.') {
