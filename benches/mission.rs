@@ -156,11 +156,29 @@ fn scaling(c: &mut Criterion) {
     use bevy_app::App;
     let mut g = c.benchmark_group("scaling");
     g.measurement_time(Duration::from_secs(10)).sample_size(10);
-    for (name, text) in [
-        ("paper 1000x1000", include_str!("../scenarios/paper.ron")),
-        ("large 4000x4000", include_str!("../scenarios/large.ron")),
+    let counts = [
+        "world.targets=10".to_string(),
+        "world.obstacles=20".to_string(),
+    ];
+    for (name, text, sets) in [
+        (
+            "paper 1000x1000",
+            include_str!("../scenarios/paper.ron"),
+            &[][..],
+        ),
+        (
+            "large 4000x4000",
+            include_str!("../scenarios/large.ron"),
+            &[][..],
+        ),
+        (
+            "large 4000x4000 with the paper's 10 targets, 20 obstacles",
+            include_str!("../scenarios/large.ron"),
+            &counts[..],
+        ),
     ] {
-        let s = parse_scenario(text, "bench.ron".as_ref()).expect("valid");
+        let s = swarmsearch::scenario::parse_with_sets(text, "bench.ron".as_ref(), sets)
+            .expect("valid");
         let prepared = PreparedWorld::new(&s, 7).expect("world");
         let _ = prepared.prior(&Mtpm);
         // 200 steps of 4 UAVs from take-off, the App built outside the timing.
