@@ -311,3 +311,28 @@ fn validate_reports_an_impossible_generator_at_its_world_section() {
     );
     assert!(err.contains("world.max_tries"), "{err}");
 }
+
+#[test]
+fn an_absurd_target_speed_is_refused_not_a_panic() {
+    // Found by tests/properties.rs: a speed of 1e308 made the prior's covariance infinite.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/small.ron"))
+        .unwrap()
+        .replacen("speed: 0.5,", "speed: 1e308,", 1);
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("fast.ron");
+    std::fs::write(&f, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarmsearch"))
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("world.targets[0].speed") && err.contains("got 1e308"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

@@ -4,9 +4,10 @@
 use bevy_app::App;
 use proptest::prelude::*;
 use std::path::Path;
-use swarmsearch::agents::{Uav, UavId, UavMode};
+use swarmsearch::agents::{Steering, Uav, UavId, UavMode};
 use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap};
 use swarmsearch::metrics::Recording;
+use swarmsearch::planning::decision::DecisionKind;
 use swarmsearch::planning::moves::centre;
 use swarmsearch::plugin::{Mission, SwarmSearchPlugin};
 use swarmsearch::prepared::PreparedWorld;
@@ -105,8 +106,8 @@ proptest! {
             prop_assert!(cov >= last_cov, "step {k}: coverage fell");
             last_cov = cov;
             let world = app.world_mut();
-            let mut q = world.query::<(&UavId, &Uav)>();
-            for (id, u) in q.iter(world) {
+            let mut q = world.query::<(&UavId, &Uav, &Steering)>();
+            for (id, u, steer) in q.iter(world) {
                 prop_assert!(u.resource >= 0.0, "UAV {} resource {}", id.0, u.resource);
                 // A UAV lost for lack of resource has the rest (less than one move) written off.
                 if u.mode == UavMode::Lost {
@@ -114,7 +115,15 @@ proptest! {
                 } else {
                     prop_assert!((u.resource + u.flown - p.resource).abs() <= 1e-6, "UAV {}: e + flown != E", id.0);
                 }
-                if hard && u.mode.flying() && prepared.world.clearance(centre(u.cell)) <= 0.0 {
+                // Within R_safe of an obstacle only by the fallback, i.e. when no candidate of
+                // eq. (2) was safe this very step.
+                if hard && u.mode.flying() && prepared.world.clearance(centre(u.cell)) < p.r_safe {
+                    prop_assert!(
+                        steer.kind == DecisionKind::Fallback,
+                        "step {k}: UAV {} within R_safe of an obstacle after a {:?} decision",
+                        id.0,
+                        steer.kind
+                    );
                     inside.push((k, id.0));
                 }
             }
@@ -131,8 +140,7 @@ proptest! {
         );
         prop_assert!(bytes(&a) == bytes(&b));
         prop_assert_eq!(a.summary.steps, ended.step);
-        // Inside an obstacle only when the planner had no safe candidate (its fallback).
-        prop_assert!(inside.is_empty() || a.summary.fallback_share > 0.0, "inside an obstacle at {:?} with no fallback decision", inside);
+        prop_assert!(inside.is_empty() || a.summary.fallback_share > 0.0, "within R_safe at {:?} with no fallback decision", inside);
         prop_assert!(a.summary.timed_out || a.summary.landed + a.summary.lost == a.summary.uavs, "ended without every UAV landed or lost");
     }
 

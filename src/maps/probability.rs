@@ -151,8 +151,9 @@ impl Density {
         let q_min = if xl <= 0.0 && 0.0 <= xh && yl <= 0.0 && 0.0 <= yh {
             0.0
         } else {
-            let on_x = |x: f64| q(x, (-self.b * x / self.c).clamp(yl, yh));
-            let on_y = |y: f64| q((-self.b * y / self.a).clamp(xl, xh), y);
+            // max/min rather than clamp: a degenerate (NaN) density must not panic here.
+            let on_x = |x: f64| q(x, (-self.b * x / self.c).max(yl).min(yh));
+            let on_y = |y: f64| q((-self.b * y / self.a).max(xl).min(xh), y);
             on_x(xl).min(on_x(xh)).min(on_y(yl)).min(on_y(yh))
         };
         (-0.5 * q_max - self.log_z, -0.5 * q_min - self.log_z)
@@ -209,7 +210,7 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
             active.extend(
                 dens.iter()
                     .zip(&bounds)
-                    .filter(|(_, b)| b.1 >= floor - LSE_CUTOFF - TILE_MARGIN)
+                    .filter(|(_, b)| b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - TILE_MARGIN)
                     .map(|(d, _)| d),
             );
             for y in ty..y1 {

@@ -4,6 +4,9 @@ use super::{Airports, Scenario, WorldSource};
 use std::f64::consts::PI;
 use std::path::Path;
 
+/// Fastest target accepted, cells per step (the UAVs fly at 1 to 1.41).
+pub const MAX_TARGET_SPEED: f64 = 1000.0;
+
 /// Largest map accepted, in cells (about 12 bytes per cell are needed for all maps).
 pub const MAX_CELLS: u64 = 100_000_000;
 
@@ -33,6 +36,15 @@ impl Problem {
     }
 }
 
+/// A number as a person reads it: plain, or in exponent form when very large or small.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 struct Checker(Vec<Problem>);
 
 impl Checker {
@@ -47,23 +59,23 @@ impl Checker {
         if v.is_finite() {
             true
         } else {
-            self.fail(path, format!("must be a finite number, got {v}"));
+            self.fail(path, format!("must be a finite number, got {}", num(v)));
             false
         }
     }
     fn positive(&mut self, path: &str, v: f64) {
         if self.finite(path, v) && v <= 0.0 {
-            self.fail(path, format!("must be > 0, got {v}"));
+            self.fail(path, format!("must be > 0, got {}", num(v)));
         }
     }
     fn non_negative(&mut self, path: &str, v: f64) {
         if self.finite(path, v) && v < 0.0 {
-            self.fail(path, format!("must be >= 0, got {v}"));
+            self.fail(path, format!("must be >= 0, got {}", num(v)));
         }
     }
     fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64, what: &str) {
         if self.finite(path, v) && !(lo..=hi).contains(&v) {
-            self.fail(path, format!("must be in {what}, got {v}"));
+            self.fail(path, format!("must be in {what}, got {}", num(v)));
         }
     }
     fn count(&mut self, path: &str, v: u64, lo: u64, hi: u64) {
@@ -153,7 +165,13 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.count("decision.lookahead", d.lookahead.into(), 1, 10_000);
     let pr = &s.prior;
     c.count("prior.n_scan", pr.n_scan.into(), 1, 1000);
-    c.positive("prior.tau_scan", pr.tau_scan);
+    c.within(
+        "prior.tau_scan",
+        pr.tau_scan,
+        f64::MIN_POSITIVE,
+        1e6,
+        "(0, 1e6] steps",
+    );
     c.within("prior.rho_mag", pr.rho_mag, 0.0, 0.99, "[0, 0.99]");
     c.positive("prior.sigma_min", pr.sigma_min);
     c.positive("prior.sigma_cross", pr.sigma_cross);
@@ -179,6 +197,15 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
             c.count("world.obstacles", g.obstacles.into(), 0, 10_000);
             c.range("world.target_radius", g.target_radius);
             c.range("world.target_speed", g.target_speed);
+            if g.target_speed.1 > MAX_TARGET_SPEED {
+                c.fail(
+                    "world.target_speed",
+                    format!(
+                        "must be at most {MAX_TARGET_SPEED} cells/step, got {}",
+                        g.target_speed.1
+                    ),
+                );
+            }
             c.range("world.obstacle_radius", g.obstacle_radius);
             c.count("world.max_tries", g.max_tries.into(), 1, 1_000_000);
             if 2.0 * g.target_radius.0 >= w.min(h) {
@@ -195,7 +222,13 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
             for (i, t) in e.targets.iter().enumerate() {
                 let path = format!("world.targets[{i}]");
                 c.positive(&format!("{path}.radius"), t.radius.0.min(t.radius.1));
-                c.positive(&format!("{path}.speed"), t.speed);
+                c.within(
+                    &format!("{path}.speed"),
+                    t.speed,
+                    f64::MIN_POSITIVE,
+                    MAX_TARGET_SPEED,
+                    "(0, 1000] cells/step",
+                );
                 c.finite(&format!("{path}.phase"), t.phase);
                 let (cx, cy) = t.centre;
                 if c.finite(&format!("{path}.centre"), cx)
