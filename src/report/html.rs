@@ -84,18 +84,18 @@ pub fn page(input: &Input, figs: &[Figure]) -> String {
     }
     let scenario = summary.get("scenario").cloned().unwrap_or(Value::Null);
     let pretty = serde_json::to_string_pretty(&scenario).unwrap_or_default();
-    let _ = write!(h, "<h2>Scenario as run</h2>\n");
+    let _ = writeln!(h, "<h2>Scenario as run</h2>");
     if let Input::Batch(b) = input {
-        let _ = write!(
+        let _ = writeln!(
             h,
             "<p>Methods run on every world: {} (baseline {}); the scenario's own <code>method</code> \
              and <code>seed</code> fields are not used by a batch, whose worlds take their seeds \
-             from the batch seed.</p>\n",
+             from the batch seed.</p>",
             escape(&b.methods.join(", ")),
             escape(&b.baseline)
         );
     }
-    let _ = write!(h, "<pre id=\"scenario\">{}</pre>\n", escape(&pretty));
+    let _ = writeln!(h, "<pre id=\"scenario\">{}</pre>", escape(&pretty));
     provenance(&mut h, input);
     let _ = write!(h, "<script>{JS}</script>\n</body></html>\n");
     h
