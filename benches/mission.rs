@@ -15,6 +15,24 @@ fn paper() -> Scenario {
     parse_scenario(include_str!("../scenarios/paper.ron"), "paper.ron".as_ref()).expect("valid")
 }
 
+/// A ready App flying `m` on `prepared`, recording nothing (its prior computed first).
+fn mission_app(
+    prepared: &std::sync::Arc<PreparedWorld>,
+    m: &'static dyn PriorMethod,
+) -> bevy_app::App {
+    let _ = prepared.prior(m);
+    let mut app = bevy_app::App::new();
+    app.add_plugins(
+        SwarmSearchPlugin::from_prepared(prepared.clone(), m).with_recording(Recording {
+            steps: false,
+            tracks: false,
+        }),
+    );
+    app.finish();
+    app.cleanup();
+    app
+}
+
 fn parts(c: &mut Criterion) {
     let s = paper();
     let prepared = PreparedWorld::new(&s, 7).expect("world");
@@ -90,21 +108,7 @@ fn missions(c: &mut Criterion) {
             format!("paper mission {} (stepping only)", m.name()),
             |bch| {
                 bch.iter_batched(
-                    || {
-                        let _ = prepared.prior(m);
-                        let mut app = bevy_app::App::new();
-                        app.add_plugins(
-                            SwarmSearchPlugin::from_prepared(prepared.clone(), m).with_recording(
-                                Recording {
-                                    steps: false,
-                                    tracks: false,
-                                },
-                            ),
-                        );
-                        app.finish();
-                        app.cleanup();
-                        app
-                    },
+                    || mission_app(&prepared, m),
                     |mut app| {
                         while app.world().resource::<Mission>().ended.is_none() {
                             app.update();
@@ -153,7 +157,6 @@ fn missions(c: &mut Criterion) {
 }
 
 fn scaling(c: &mut Criterion) {
-    use bevy_app::App;
     let mut g = c.benchmark_group("scaling");
     g.measurement_time(Duration::from_secs(10)).sample_size(10);
     let counts = [
@@ -184,20 +187,7 @@ fn scaling(c: &mut Criterion) {
         // 200 steps of 4 UAVs from take-off, the App built outside the timing.
         g.bench_function(format!("200 steps, {name}"), |bch| {
             bch.iter_batched(
-                || {
-                    let mut app = App::new();
-                    app.add_plugins(
-                        SwarmSearchPlugin::from_prepared(prepared.clone(), &Mtpm).with_recording(
-                            Recording {
-                                steps: false,
-                                tracks: false,
-                            },
-                        ),
-                    );
-                    app.finish();
-                    app.cleanup();
-                    app
-                },
+                || mission_app(&prepared, &Mtpm),
                 |mut app| {
                     for _ in 0..200 {
                         app.update();
