@@ -784,6 +784,77 @@ fn geodesic_equals_octile_distance_on_an_empty_map() {
     assert_close!(g.at(IVec2::new(36, 29)), 3.0, 1e-6);
 }
 
+/// Reference Dijkstra with a binary heap over the same step costs (MODEL.md section 2).
+fn heap_geodesic(g: &GeodesicField, airports: &[DVec2]) -> Vec<f32> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    use swarmsearch::planning::geodesic::{BLOCKED_FACTOR, NEIGHBOURS};
+    let (w, h) = (g.width as i32, g.height as i32);
+    let free = |c: IVec2| g.mask.is_free((c.y * w + c.x) as usize);
+    let mut best = vec![u64::MAX; (w * h) as usize];
+    let mut heap = BinaryHeap::new();
+    for a in airports {
+        let i = g.mask.index_of(*a).expect("airport on the map");
+        best[i] = 0;
+        heap.push(Reverse((0u64, i)));
+    }
+    while let Some(Reverse((d, i))) = heap.pop() {
+        if d != best[i] {
+            continue;
+        }
+        let c = IVec2::new(i as i32 % w, i as i32 / w);
+        for dir in NEIGHBOURS {
+            let n = c + dir;
+            if n.x < 0 || n.y < 0 || n.x >= w || n.y >= h {
+                continue;
+            }
+            let diag = dir.x != 0 && dir.y != 0;
+            let both = free(c) && free(n);
+            if both
+                && diag
+                && (!free(IVec2::new(c.x + dir.x, c.y)) || !free(IVec2::new(c.x, c.y + dir.y)))
+            {
+                continue;
+            }
+            let len = if diag { 1414 } else { 1000 };
+            let nd = d + if both { len } else { len * BLOCKED_FACTOR };
+            let j = (n.y * w + n.x) as usize;
+            if nd < best[j] {
+                best[j] = nd;
+                heap.push(Reverse((nd, j)));
+            }
+        }
+    }
+    best.iter().map(|&b| (b as f64 / 1000.0) as f32).collect()
+}
+
+#[test]
+fn geodesic_field_is_exactly_a_heap_dijkstra() {
+    // Overlapping obstacles, margins touching the edges, two airports: the bucket queue must give
+    // the same distance in every cell, bit for bit.
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+    for _ in 0..4 {
+        let (w, h) = (97u32, 61u32);
+        let obstacles = (0..9)
+            .map(|_| Obstacle {
+                centre: DVec2::new(rng.random_range(0.0..97.0), rng.random_range(0.0..61.0)),
+                radius: rng.random_range(2.0..9.0),
+            })
+            .collect();
+        let airports = vec![DVec2::new(0.5, 0.5), DVec2::new(96.5, 30.5)];
+        let world = empty_world(w, h, airports.clone(), obstacles);
+        let g = GeodesicField::new(&world, 3.0);
+        let want = heap_geodesic(&g, &airports);
+        let same = g
+            .dist
+            .iter()
+            .zip(&want)
+            .filter(|(a, b)| a.to_bits() == b.to_bits())
+            .count();
+        assert_eq!(same, want.len(), "cells differing from the heap Dijkstra");
+    }
+}
+
 #[test]
 fn geodesic_goes_around_an_obstacle_and_descent_reaches_the_airport() {
     let (w, h) = (60u32, 60u32);

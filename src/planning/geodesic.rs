@@ -160,11 +160,15 @@ impl GeodesicField {
     /// Shortest paths from every airport cell over the whole map (once per world).
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
         let mask = FreeMask::new(world, r_safe);
+        let (w, h) = (mask.width as usize, mask.height as usize);
         let n = mask.len();
         // Dial's bucket queue: integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1
-        // buckets indexed by distance holds every open cell; distances are exactly Dijkstra's.
-        let ring = (MAX_STEP + 1) as usize;
-        let mut best = vec![u64::MAX; n];
+        // buckets indexed by distance holds every open cell; distances are exactly Dijkstra's
+        // (the order cells leave a bucket in cannot change them). Costs fit u32: the straight
+        // path to an airport, detoured around cut corners, costs at most 2 x ORTHO x
+        // BLOCKED_FACTOR = 20,000 per cell of max(Lx, Ly) <= 100,000 (the scenario bound).
+        let ring = MAX_STEP as usize + 1;
+        let mut best = vec![u32::MAX; n];
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
         let mut open = 0usize;
         for a in &world.airports {
@@ -174,45 +178,71 @@ impl GeodesicField {
                 open += 1;
             }
         }
-        let w = mask.width as usize;
-        let mut d = 0u64;
+        // Per move: index offset, length, and for a diagonal the two cells whose corner it cuts.
+        let wi = w as isize;
+        let moves = NEIGHBOURS.map(|d| {
+            let diag = d.x != 0 && d.y != 0;
+            let len = if diag { DIAG } else { ORTHO } as u32;
+            (
+                d.y as isize * wi + d.x as isize,
+                len,
+                diag,
+                d.x as isize,
+                d.y as isize * wi,
+            )
+        });
+        let (mut d, mut slot) = (0u32, 0usize);
         while open > 0 {
-            let slot = (d % ring as u64) as usize;
             while let Some(i) = buckets[slot].pop() {
                 open -= 1;
                 let i = i as usize;
                 if best[i] != d {
                     continue; // superseded by a shorter path
                 }
-                let c = IVec2::new((i % w) as i32, (i / w) as i32);
+                let (x, y) = (i as u32 % w as u32, i as u32 / w as u32);
+                let interior = x > 0 && y > 0 && (x as usize) + 1 < w && (y as usize) + 1 < h;
                 let here_free = mask.is_free(i);
-                for dir in NEIGHBOURS {
-                    let nb = c + dir;
-                    if !mask.in_map(nb) {
+                for (k, &(off, len, diag, ox, oy)) in moves.iter().enumerate() {
+                    if !interior && !mask.in_map(IVec2::new(x as i32, y as i32) + NEIGHBOURS[k]) {
                         continue;
                     }
-                    let j = mask.idx(nb);
+                    let j = (i as isize + off) as usize;
                     let both_free = here_free && mask.is_free(j);
-                    if both_free && mask.cuts_corner(c, dir) {
-                        continue;
+                    if both_free
+                        && diag
+                        && (!mask.is_free((i as isize + ox) as usize)
+                            || !mask.is_free((i as isize + oy) as usize))
+                    {
+                        continue; // cuts the corner of a blocked cell
                     }
-                    let len = if dir.x != 0 && dir.y != 0 {
-                        DIAG
+                    let cost = if both_free {
+                        len
                     } else {
-                        ORTHO
+                        len * BLOCKED_FACTOR as u32
                     };
-                    let cost = if both_free { len } else { len * BLOCKED_FACTOR };
                     let nd = d + cost;
                     if nd < best[j] {
                         best[j] = nd;
-                        buckets[(nd % ring as u64) as usize].push(j as u32);
+                        let s = slot + cost as usize;
+                        buckets[if s >= ring { s - ring } else { s }].push(j as u32);
                         open += 1;
                     }
                 }
             }
             d += 1;
+            slot = if slot + 1 == ring { 0 } else { slot + 1 };
         }
-        let dist = best.iter().map(|&b| (b as f64 / SCALE) as f32).collect();
+        let dist = best
+            .iter()
+            .map(|&b| {
+                let b = if b == u32::MAX {
+                    u64::MAX
+                } else {
+                    u64::from(b)
+                };
+                (b as f64 / SCALE) as f32
+            })
+            .collect();
         Self {
             width: mask.width,
             height: mask.height,
