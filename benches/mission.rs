@@ -1,9 +1,10 @@
 //! Benchmarks: one paper-scale mission per method and its parts (`cargo bench`).
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 use swarmsearch::experiment::{BatchSpec, run_batch};
+use swarmsearch::maps::lanes::wide;
 use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use swarmsearch::methods::{METHODS, Mtpm, Tpm};
 use swarmsearch::metrics::Recording;
@@ -39,43 +40,110 @@ fn parts(c: &mut Criterion) {
     let p = &prepared.params;
     let cells = (p.width * p.height) as usize;
     let kernel = SensorKernel::new(p.r_uav, p.lambda_p, p.lambda_aco);
-    let mut g = c.benchmark_group("parts");
-    g.measurement_time(Duration::from_secs(3)).sample_size(20);
+    // The discs a real mission senses: every flying UAV-step of paper world 7 under MTPM, in
+    // order. Both benchmarks below replay them all from the start of the mission, so the floor
+    // and the update touch the same cells in the same order; criterion reports discs per second.
+    let flown = run_mission(
+        &prepared,
+        &Mtpm,
+        Recording {
+            steps: false,
+            tracks: true,
+        },
+    );
+    let discs: Vec<(u32, i32, i32)> = flown
+        .record
+        .tracks
+        .iter()
+        .filter(|t| t.mode != "landed")
+        .map(|t| (t.k.max(1), t.x.floor() as i32, t.y.floor() as i32))
+        .collect();
+    let mut sg = c.benchmark_group("sensing");
+    sg.measurement_time(Duration::from_secs(5)).sample_size(20);
+    sg.throughput(Throughput::Elements(discs.len() as u64));
 
-    // The floor: multiply the same disc of cells in two f32 maps, nothing else.
-    let mut a = vec![0.5f32; cells];
-    let mut b = vec![0.5f32; cells];
-    g.bench_function("sensing floor (two f32 maps, one disc)", |bch| {
-        bch.iter(|| {
-            kernel.for_each_span(p.width, p.height, 500, 500, |base, x0, k0, n| {
-                let s = base + x0;
-                for (v, f) in a[s..s + n].iter_mut().zip(&kernel.aco[k0..k0 + n]) {
-                    *v *= f;
+    // The floor: multiply each disc's cells in two f32 maps, nothing else, in the same wide
+    // lanes the sensing system runs in.
+    sg.bench_function("floor (two f32 maps, a mission's discs)", |bch| {
+        bch.iter_batched_ref(
+            || (vec![0.5f32; cells], vec![0.5f32; cells]),
+            |(a, b)| {
+                for &(_, x, y) in &discs {
+                    wide(
+                        #[inline(always)]
+                        || {
+                            kernel.for_each_span(
+                                p.width,
+                                p.height,
+                                x,
+                                y,
+                                #[inline(always)]
+                                |base, x0, k0, n| {
+                                    let s = base + x0;
+                                    for (v, f) in
+                                        a[s..s + n].iter_mut().zip(&kernel.aco[k0..k0 + n])
+                                    {
+                                        *v *= f;
+                                    }
+                                    for (v, f) in
+                                        b[s..s + n].iter_mut().zip(&kernel.removed_p[k0..k0 + n])
+                                    {
+                                        *v *= f;
+                                    }
+                                },
+                            )
+                        },
+                    );
                 }
-                for (v, f) in b[s..s + n].iter_mut().zip(&kernel.removed_p[k0..k0 + n]) {
-                    *v *= f;
+                black_box(a[500_500] + b[500_500])
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    let prior = prepared.prior(&Mtpm);
+    sg.bench_function("update (P, Aco, coverage, a mission's discs)", |bch| {
+        bch.iter_batched_ref(
+            || {
+                (
+                    ProbabilityMap::new(p.width, p.height, prior.as_ref().clone()),
+                    PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise),
+                    CoverageMap::new(cells),
+                )
+            },
+            |(prob, aco, cov)| {
+                for &(k, x, y) in &discs {
+                    // Exactly as the sensing system runs it (src/systems/sensing.rs).
+                    wide(
+                        #[inline(always)]
+                        || {
+                            kernel.for_each_span(
+                                p.width,
+                                p.height,
+                                x,
+                                y,
+                                #[inline(always)]
+                                |base, x0, k0, n| {
+                                    let s = base + x0;
+                                    prob.search_span(
+                                        s,
+                                        &kernel.log_p[k0..k0 + n],
+                                        &kernel.removed_p[k0..k0 + n],
+                                    );
+                                    aco.scale_span(s, &kernel.aco[k0..k0 + n], k);
+                                    cov.mark_span(s, n);
+                                },
+                            )
+                        },
+                    );
                 }
-            });
-            black_box(a[500_500] + b[500_500])
-        })
+                black_box(prob.sum)
+            },
+            BatchSize::LargeInput,
+        )
     });
-    let mut prob = ProbabilityMap::new(p.width, p.height, prepared.prior(&Mtpm).as_ref().clone());
-    let mut aco = PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise);
-    let mut cov = CoverageMap::new(cells);
-    let mut k = 0u32;
-    g.bench_function("sensing update (P, Aco, coverage, one disc)", |bch| {
-        bch.iter(|| {
-            k += 1;
-            let (x, y) = (300 + (k % 400) as i32, 500);
-            kernel.for_each_span(p.width, p.height, x, y, |base, x0, k0, n| {
-                let s = base + x0;
-                prob.search_span(s, &kernel.log_p[k0..k0 + n], &kernel.removed_p[k0..k0 + n]);
-                aco.scale_span(s, &kernel.aco[k0..k0 + n], k);
-                cov.mark_span(s, n);
-            });
-            black_box(prob.sum)
-        })
-    });
+    sg.finish();
+
+    let mut g = c.benchmark_group("parts");
     g.sample_size(10);
     for m in METHODS {
         g.bench_function(format!("initial map {}", m.name()), |bch| {

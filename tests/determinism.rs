@@ -134,3 +134,39 @@ fn library_runs_in_two_threads_agree() {
     ));
     assert_ne!(tpm.record.tracks, x.record.tracks);
 }
+
+#[test]
+fn wide_and_baseline_vector_lanes_give_the_same_bits() {
+    // The hot loops run in AVX2 lanes where the CPU has them (src/maps/lanes.rs); forcing the
+    // baseline lanes must change nothing: the priors, every step's metrics, every track point.
+    let s = load_scenario(&manifest("scenarios/paper.ron")).unwrap();
+    let recording = Recording {
+        steps: true,
+        tracks: true,
+    };
+    let run = |baseline: bool| {
+        swarmsearch::maps::lanes::set_baseline_only(baseline);
+        let w = PreparedWorld::new(&s, 3).unwrap();
+        let out: Vec<_> = [
+            &swarmsearch::methods::Mtpm as &dyn swarmsearch::methods::PriorMethod,
+            &swarmsearch::methods::Tpm,
+        ]
+        .into_iter()
+        .map(|m| {
+            let prior: Vec<u32> = w.prior(m).iter().map(|v| v.to_bits()).collect();
+            let o = comparable(run_mission(&w, m, recording));
+            (
+                prior,
+                format!("{:?} {:?} {:?}", o.summary, o.record.steps, o.record.tracks),
+            )
+        })
+        .collect();
+        swarmsearch::maps::lanes::set_baseline_only(false);
+        out
+    };
+    let (wide, base) = (run(false), run(true));
+    for ((pw, rw), (pb, rb)) in wide.iter().zip(&base) {
+        assert!(pw == pb, "the prior differs between vector widths");
+        assert!(rw == rb, "the mission differs between vector widths");
+    }
+}

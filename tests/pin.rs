@@ -45,8 +45,8 @@ fn paper_world_7_is_pinned() {
         ));
     }
     let expected = [
-        "mtpm k=1963 captured=4 coverage=0.164693 r_tpm=0.342658281 landed=4 lost=0 incursions=0 steps_csv=5a9f0b74f4885e75 tracks_csv=93f18bb1bf0acc74",
-        "tpm k=1948 captured=6 coverage=0.307576 r_tpm=0.523241069 landed=4 lost=0 incursions=0 steps_csv=63e24f35ce8effdc tracks_csv=d52f13b54dbcfb7e",
+        "mtpm k=1963 captured=4 coverage=0.164693 r_tpm=0.342658281 landed=4 lost=0 incursions=0 steps_csv=ac895151710c3b30 tracks_csv=93f18bb1bf0acc74",
+        "tpm k=1948 captured=6 coverage=0.307576 r_tpm=0.523241069 landed=4 lost=0 incursions=0 steps_csv=c80ddf83ae7fdc27 tracks_csv=d52f13b54dbcfb7e",
     ];
     assert_eq!(got, expected, "the pinned mission changed");
 }

@@ -21,7 +21,7 @@ impl CoverageMap {
     }
 
     /// Mark cells `start .. start + n` searched.
-    #[inline]
+    #[inline(always)]
     pub fn mark_span(&mut self, start: usize, n: usize) {
         let (mut i, end) = (start, start + n);
         while i < end {

@@ -81,7 +81,7 @@ impl SensorKernel {
 
     /// Visit the on-map part of the disc centred at cell (cx, cy): `f(row_base, x0, k0, n)`, where
     /// map cells `row_base + x0 .. + n` pair with kernel entries `k0 .. k0 + n`.
-    #[inline]
+    #[inline(always)]
     pub fn for_each_span(
         &self,
         width: u32,

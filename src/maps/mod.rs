@@ -2,7 +2,9 @@
 //! (eqs. 8-9), coverage (eq. 16), and the sensor disc they are all updated over.
 
 pub mod coverage;
+pub mod exp;
 pub mod kernel;
+pub mod lanes;
 pub mod pheromone;
 pub mod probability;
 

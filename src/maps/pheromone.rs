@@ -39,15 +39,19 @@ impl PheromoneMap {
     }
 
     /// Multiply cells `start .. start + n` by `factors` at step `k` (eq. 9), clamped to aco_min.
-    #[inline]
+    #[inline(always)]
     pub fn scale_span(&mut self, start: usize, factors: &[f32], k: u32) {
         let (rise, max, min) = (self.rise, self.max, self.min);
         let vals = &mut self.value[start..start + factors.len()];
         let last = &mut self.last[start..start + factors.len()];
         let k = k as i32;
+        // Compare-and-select rather than f32::min/max: the values are never NaN, and this form
+        // is one vector instruction each.
         for ((v, l), f) in vals.iter_mut().zip(last.iter_mut()).zip(factors) {
-            let risen = (*v + rise * (k - *l) as f32).min(max);
-            *v = (risen * f).max(min);
+            let risen = *v + rise * (k - *l) as f32;
+            let risen = if risen < max { risen } else { max };
+            let scaled = risen * f;
+            *v = if scaled > min { scaled } else { min };
             *l = k;
         }
     }

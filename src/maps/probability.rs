@@ -5,6 +5,7 @@
 //! bands log P reaches -1e5, where linear doubles underflow to 0 and the roulette of eq. (14) would
 //! have nothing to compare. The sums behind r_TPM (eq. 17) are kept incrementally.
 
+use super::exp;
 use crate::methods::{Covariance, Observation, PriorMethod};
 use crate::scenario::Params;
 use crate::world::WorldSpec;
@@ -25,21 +26,27 @@ const TILE_MARGIN: f64 = 1.0;
 /// 7,850 x 0.1 x 1.4e-11 = 1.1e-8 of the total this way: 9e-5 over a whole paper mission in the
 /// worst case; measured on paper world 7, r_TPM moved by at most 1.5e-6. Decisions never read it.
 const NEGLIGIBLE_SHARE: f64 = 25.0;
+/// Accumulator lanes of the running sum's per-span loss (the width of an AVX2 f32 vector).
+const LANES: usize = 8;
 
-/// e^x for -69 <= x <= 0 (clamped to e^-69 below), to about 2e-7 relative error, in plain IEEE arithmetic (so the same on every
-/// machine): 2^(x log2 e) split into an integer power, set in the exponent bits, and a degree-5
-/// polynomial on [-0.5, 0.5]. Used only for the running sum behind r_TPM, never for decisions.
-#[inline]
+/// e^x for -69 <= x <= 0 (clamped to e^-69 below), to about 2e-7 relative error, in plain IEEE
+/// arithmetic (so the same on every machine): 2^(x log2 e) split into an integer power, set in the
+/// exponent bits, and a degree-5 polynomial on [-0.5, 0.5]. Branch-free, so loops of it vectorise.
+/// Used only for the running sum behind r_TPM, never for decisions.
+#[inline(always)]
 pub fn exp_approx(x: f32) -> f32 {
-    let y = (x * std::f32::consts::LOG2_E).max(-100.0); // no subnormals
-    // Round to nearest (ties to even) by the 1.5 * 2^23 trick: exact for |y| < 2^22, inlined.
+    let y = x * std::f32::consts::LOG2_E;
+    let y = if y > -100.0 { y } else { -100.0 }; // no subnormals
+    // Round to nearest (ties to even) by the 1.5 * 2^23 trick: exact for |y| < 2^22. The integer
+    // n is then the difference of the two floats' bits.
     const ROUND: f32 = 12_582_912.0;
-    let n = (y + ROUND) - ROUND;
-    let f = y - n;
+    let shifted = y + ROUND;
+    let n = (shifted.to_bits() as i32).wrapping_sub(ROUND.to_bits() as i32);
+    let f = y - (shifted - ROUND);
     // 2^f = e^(f ln 2), Taylor to degree 5 (|f ln 2| <= 0.35: error < 2e-7).
     let t = f * std::f32::consts::LN_2;
     let p = 1.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0)))));
-    f32::from_bits(((n as i32 + 127) as u32) << 23) * p
+    f32::from_bits(((n + 127) as u32) << 23) * p
 }
 
 /// The prior observations of eq. (3): target i seen `n_scan` times `tau_scan` apart, the last at
@@ -79,6 +86,7 @@ struct Density {
 }
 
 impl Density {
+    #[inline(always)]
     fn new(mean: DVec2, cov: Covariance, width: u32, height: u32) -> Self {
         let det = cov.xx * cov.yy - cov.xy * cov.xy;
         let (a, b, c) = (cov.yy / det, -cov.xy / det, cov.xx / det);
@@ -95,13 +103,20 @@ impl Density {
         let hy = (2.0 * NORM_CUTOFF * cov.yy).sqrt();
         let y0 = (mean.y - hy).floor().max(0.0) as u32;
         let y1 = (mean.y + hy).ceil().min(f64::from(height)) as u32;
+        // The exps of a row run in vector lanes (bit-identical to libm), the sum stays in order.
         let mut sum = 0.0;
+        let mut row = Vec::new();
         for y in y0..y1 {
             let Some((x0, x1)) = d.row_interval(y, 2.0 * NORM_CUTOFF, width) else {
                 continue;
             };
+            row.clear();
             for x in x0..x1 {
-                sum += libm::exp(d.log_kernel(x, y));
+                row.push(d.log_kernel(x, y));
+            }
+            exp::exp_in_place(&mut row);
+            for v in &row {
+                sum += v;
             }
         }
         // A density centred off the map with nothing in the window still gets a finite constant.
@@ -111,6 +126,7 @@ impl Density {
 
     /// The cells `x0..x1` of row `y` (clamped to the map) whose centres have Q <= `q_max`: the
     /// roots of a dx^2 + 2 b dx dy + (c dy^2 - q_max) = 0, widened by one cell for rounding.
+    #[inline(always)]
     fn row_interval(&self, y: u32, q_max: f64, width: u32) -> Option<(u32, u32)> {
         let dy = f64::from(y) + 0.5 - self.mean.y;
         let disc = (self.b * dy).powi(2) - self.a * (self.c * dy * dy - q_max);
@@ -126,6 +142,7 @@ impl Density {
     }
 
     /// `log_kernel(x, y) - log_z` for x = x0, x0 + 1, ... of row `y`.
+    #[inline(always)]
     fn log_terms(&self, x0: u32, y: u32, out: &mut [f64]) {
         let dy = f64::from(y) + 0.5 - self.mean.y;
         for (i, o) in out.iter_mut().enumerate() {
@@ -137,6 +154,7 @@ impl Density {
     /// Bounds (lowest, highest) of this density's term `-Q/2 - log_z` over the centres of the
     /// cells `x0..x1` x `y0..y1`. Q is convex: its maximum is at a corner, its minimum 0 at the
     /// mean when the mean is inside, else on an edge (a 1-D quadratic, clamped).
+    #[inline(always)]
     fn tile_bounds(&self, x0: u32, x1: u32, y0: u32, y1: u32) -> (f64, f64) {
         let q = |dx: f64, dy: f64| self.a * dx * dx + 2.0 * self.b * dx * dy + self.c * dy * dy;
         let (xl, xh) = (
@@ -175,12 +193,20 @@ impl Density {
 /// With `switches.log_space` the log-sum-exp is exact everywhere; without it (the paper's letter)
 /// the densities are linear doubles, which underflow to 0 (log P = -inf) far from the bands.
 pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
+    super::lanes::wide(
+        #[inline(always)]
+        || initial_log_map_in(world, method, p),
+    )
+}
+
+#[inline(always)]
+fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
     let (w, h) = (world.width, world.height);
-    let dens: Vec<Density> = observations(world, p)
-        .iter()
-        .flatten()
-        .map(|o| Density::new(o.pos, method.covariance(o, p), w, h))
-        .collect();
+    // A plain loop (not an iterator adapter) so Density::new is inlined into the wide lanes.
+    let mut dens: Vec<Density> = Vec::new();
+    for o in observations(world, p).iter().flatten() {
+        dens.push(Density::new(o.pos, method.covariance(o, p), w, h));
+    }
     let mut out = vec![f32::NEG_INFINITY; w as usize * h as usize];
     if dens.is_empty() {
         return out;
@@ -196,6 +222,7 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
     // (max over the densities, then the sum in density order), bit for bit.
     let wu = w as usize;
     let mut active: Vec<&Density> = Vec::with_capacity(dens.len());
+    let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(dens.len());
     let mut terms = vec![0.0f64; dens.len() * TILE as usize];
     let (mut max, mut sum) = ([0.0f64; TILE as usize], [0.0f64; TILE as usize]);
     for ty in (0..h).step_by(TILE as usize) {
@@ -203,8 +230,10 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
         for tx in (0..w).step_by(TILE as usize) {
             let x1 = (tx + TILE).min(w);
             let n = (x1 - tx) as usize;
-            let bounds: Vec<(f64, f64)> =
-                dens.iter().map(|d| d.tile_bounds(tx, x1, ty, y1)).collect();
+            bounds.clear();
+            for d in &dens {
+                bounds.push(d.tile_bounds(tx, x1, ty, y1));
+            }
             let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
             active.clear();
             active.extend(
@@ -226,11 +255,12 @@ pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) 
                     }
                 }
                 sum.fill(0.0);
+                // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
+                // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
                 for row in t.chunks_exact(n) {
                     for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
-                        if *v > *m - LSE_CUTOFF {
-                            *s += libm::exp(*v - *m);
-                        }
+                        let e = exp::exp(*v - *m);
+                        *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
                     }
                 }
                 let cells = &mut out[y as usize * wu + tx as usize..][..n];
@@ -259,6 +289,27 @@ fn literal_map(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
     }
 }
 
+/// Sum of e^l over a log map, in cell order, with the exps in vector lanes (bit-identical to
+/// `libm::exp`). A cell below e^-708 adds 0 rather than its subnormal e^l: each such term is
+/// below 2^-1022, under half an ulp of any sum above 2^-969, so the total is libm's bit for bit
+/// on any map with some cell above that (every generated map sums to N_T; tests/pin.rs).
+#[inline(always)]
+fn total_probability(log_p: &[f32]) -> f64 {
+    let mut buf = [0.0f64; 256];
+    let mut sum = 0.0f64;
+    for chunk in log_p.chunks(buf.len()) {
+        let b = &mut buf[..chunk.len()];
+        for (v, &l) in b.iter_mut().zip(chunk) {
+            let x = f64::from(l);
+            *v = if x >= exp::EXP_MIN { exp::exp(x) } else { 0.0 };
+        }
+        for v in b.iter() {
+            sum += v;
+        }
+    }
+    sum
+}
+
 /// The target probability map during a mission, as a resource.
 #[derive(Debug, Clone, Resource)]
 pub struct ProbabilityMap {
@@ -279,7 +330,10 @@ pub struct ProbabilityMap {
 impl ProbabilityMap {
     /// Start a mission from an initial log map.
     pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
-        let sum0: f64 = log_p.iter().map(|&l| libm::exp(f64::from(l))).sum();
+        let sum0 = super::lanes::wide(
+            #[inline(always)]
+            || total_probability(&log_p),
+        );
         let negligible = if sum0 > 0.0 {
             (libm::log(sum0) - NEGLIGIBLE_SHARE) as f32
         } else {
@@ -296,21 +350,48 @@ impl ProbabilityMap {
     }
 
     /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
-    #[inline]
+    ///
+    /// In blocks of [`LANES`] cells, branch-free within a block so it vectorises: a block with a
+    /// cell above the negligible share adds each cell's loss (0 for the negligible ones) to one of
+    /// LANES f32 accumulators, and the lanes are added in order in f64 at the end. Most blocks of
+    /// a search are wholly negligible and only have ln P updated. The summation order is fixed by
+    /// the code, not by the vector width, so the sum is the same on every machine.
+    #[inline(always)]
     pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
-        let cells = &mut self.log_p[start..start + log_f.len()];
+        let n = log_f.len();
+        let cells = &mut self.log_p[start..start + n];
         let neg = self.negligible;
-        let mut lost = 0.0f64;
-        // Most cells of a disc are far below the negligible share: the branch skips their exp.
-        for (l, r) in cells.iter().zip(removed) {
-            if *l > neg {
-                lost += f64::from(exp_approx(*l) * r);
+        let mut acc = [0.0f32; LANES];
+        // The span's largest ln P, in lanes: most spans of a search are wholly negligible.
+        let mut top = [f32::NEG_INFINITY; LANES];
+        let mut blocks = cells.chunks_exact(LANES);
+        for c in &mut blocks {
+            for i in 0..LANES {
+                top[i] = if c[i] > top[i] { c[i] } else { top[i] };
             }
         }
-        // A branch-free loop of its own, so it vectorises.
-        for (l, lf) in cells.iter_mut().zip(log_f) {
-            *l += lf;
+        let rest = blocks.remainder();
+        if top.iter().chain(rest).any(|&l| l > neg) {
+            let mut blocks = cells.chunks_exact(LANES);
+            for (c, r) in (&mut blocks).zip(removed.chunks_exact(LANES)) {
+                if c.iter().any(|&l| l > neg) {
+                    for i in 0..LANES {
+                        let loss = exp_approx(c[i]) * r[i];
+                        acc[i] += if c[i] > neg { loss } else { 0.0 };
+                    }
+                }
+            }
+            let split = n - n % LANES;
+            for (i, (l, r)) in blocks.remainder().iter().zip(&removed[split..]).enumerate() {
+                if *l > neg {
+                    acc[i] += exp_approx(*l) * r;
+                }
+            }
         }
+        for (c, lf) in cells.iter_mut().zip(log_f) {
+            *c += lf;
+        }
+        let lost: f64 = acc.iter().map(|&a| f64::from(a)).sum();
         self.sum = (self.sum - lost).max(0.0);
     }
 

@@ -26,20 +26,26 @@ pub fn sense(
         if !uav.mode.flying() {
             continue;
         }
-        kernel.for_each_span(
-            p.width,
-            p.height,
-            uav.cell.x,
-            uav.cell.y,
-            |base, x0, k0, n| {
-                let start = base + x0;
-                prob.search_span(
-                    start,
-                    &kernel.log_p[k0..k0 + n],
-                    &kernel.removed_p[k0..k0 + n],
-                );
-                aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
-                cov.mark_span(start, n);
+        crate::maps::lanes::wide(
+            #[inline(always)]
+            || {
+                kernel.for_each_span(
+                    p.width,
+                    p.height,
+                    uav.cell.x,
+                    uav.cell.y,
+                    #[inline(always)]
+                    |base, x0, k0, n| {
+                        let start = base + x0;
+                        prob.search_span(
+                            start,
+                            &kernel.log_p[k0..k0 + n],
+                            &kernel.removed_p[k0..k0 + n],
+                        );
+                        aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
+                        cov.mark_span(start, n);
+                    },
+                )
             },
         );
         let here = centre(uav.cell);

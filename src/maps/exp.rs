@@ -1,0 +1,120 @@
+//! exp(x) in f64 that vectorises and returns exactly the bits of `libm::exp` (FreeBSD's e_exp.c)
+//! over -708 <= x <= 709.
+//!
+//! The initial maps of eqs. (3)-(7) and the starting sum behind r_TPM (eq. 17) take about three
+//! million exps per world. `libm::exp` branches on the argument's range, so a loop of them stays
+//! scalar. [`exp`] performs the same operations in the same order on every path that range
+//! needs, selecting instead of branching, so LLVM can run a loop of it in vector lanes and every
+//! result is bit for bit the one `libm::exp` gives (tested against it below and in
+//! `tests/equations.rs`). Outside that range the argument is clamped: callers discard such terms.
+
+// FreeBSD's constants, by their bits (as its source gives them).
+const LN2HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+const INVLN2: f64 = f64::from_bits(0x3ff7_1547_652b_82fe);
+const P1: f64 = f64::from_bits(0x3fc5_5555_5555_553e);
+const P2: f64 = f64::from_bits(0xbf66_c16c_16be_bd93);
+const P3: f64 = f64::from_bits(0x3f11_566a_af25_de2c);
+const P4: f64 = f64::from_bits(0xbebb_bd41_c5d2_6bf1);
+const P5: f64 = f64::from_bits(0x3e66_3769_72be_a4d0);
+
+/// Lowest argument for which [`exp`] equals `libm::exp` (below it the argument is clamped).
+pub const EXP_MIN: f64 = -708.0;
+/// Highest argument for which [`exp`] equals `libm::exp`.
+pub const EXP_MAX: f64 = 709.0;
+
+/// e^x, bit-identical to `libm::exp(x)` for `EXP_MIN <= x <= EXP_MAX`; branch-free.
+///
+/// libm reduces x = k ln2 + r with k = trunc(x / ln2 +- 1/2) for |x| >= 1.5 ln2, k = +-1 between
+/// 0.5 ln2 and 1.5 ln2, and k = 0 below: the first formula gives those same k on the two lower
+/// ranges, and with k = 0 the reduction is exact (x - 0 = x), so one path serves all three. The
+/// smallest arguments (|x| <= 2^-28) return 1 + x as libm does; the scaling by 2^k is one exact
+/// multiplication, as libm's `scalbn` is in this range.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let x = x.clamp(EXP_MIN, EXP_MAX);
+    let hx = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
+    let k = (INVLN2 * x + 0.5f64.copysign(x)) as i32;
+    let kf = f64::from(k);
+    let hi = x - kf * LN2HI;
+    let lo = kf * LN2LO;
+    let r = hi - lo;
+    let rr = r * r;
+    let c = r - rr * (P1 + rr * (P2 + rr * (P3 + rr * (P4 + rr * P5))));
+    let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
+    let scaled = y * f64::from_bits(((0x3ff + k) as u64) << 52);
+    if hx <= 0x3e30_0000 { 1.0 + x } else { scaled }
+}
+
+/// Replace every value of `xs` by its [`exp`] (a loop that vectorises).
+#[inline]
+pub fn exp_in_place(xs: &mut [f64]) {
+    for x in xs {
+        *x = exp(*x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn check(x: f64) {
+        assert_eq!(
+            exp(x).to_bits(),
+            libm::exp(x).to_bits(),
+            "exp({x:e}) = {:e}, libm {:e}",
+            exp(x),
+            libm::exp(x)
+        );
+    }
+
+    #[test]
+    fn equals_libm_at_the_range_boundaries() {
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            2f64.powi(-28),
+            -(2f64.powi(-28)),
+            2f64.powi(-27),
+            0.5 * std::f64::consts::LN_2,
+            -0.5 * std::f64::consts::LN_2,
+            1.5 * std::f64::consts::LN_2,
+            -1.5 * std::f64::consts::LN_2,
+            1.0,
+            -1.0,
+            -40.0,
+            -60.0,
+            -700.0,
+            EXP_MIN,
+            EXP_MAX,
+        ] {
+            for ulps in -3i64..=3 {
+                let y = f64::from_bits((x.to_bits() as i64 + ulps) as u64);
+                if (EXP_MIN..=EXP_MAX).contains(&y) {
+                    check(y);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn equals_libm_on_random_arguments() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        for _ in 0..200_000 {
+            check(rng.random_range(EXP_MIN..=EXP_MAX));
+            check(rng.random_range(-80.0..=0.0));
+            check(rng.random_range(-2.0..=2.0));
+        }
+    }
+
+    #[test]
+    fn in_place_equals_the_scalar() {
+        let mut xs: Vec<f64> = (0..1000).map(|i| -0.07 * f64::from(i)).collect();
+        let want: Vec<u64> = xs.iter().map(|&x| libm::exp(x).to_bits()).collect();
+        exp_in_place(&mut xs);
+        assert_eq!(xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want);
+    }
+}
