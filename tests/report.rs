@@ -382,3 +382,118 @@ fn real_run_and_batch_get_every_figure() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("steps.csv"));
 }
+
+/// Every file under `dir/figures` and `dir/report.html`, by name.
+fn report_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir.join("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files.push((
+        "report.html".into(),
+        std::fs::read(dir.join("report.html")).unwrap(),
+    ));
+    files
+}
+
+#[test]
+fn report_bytes_do_not_depend_on_the_thread_count() {
+    let dir = scratch("determinism");
+    write_synthetic_batch(&dir, 4, &["mtpm", "tpm"]).unwrap();
+    let render = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| write_report(&dir)).unwrap();
+        report_files(&dir)
+    };
+    let one = render(1);
+    assert_eq!(one.len(), 19 + 1);
+    for threads in [1, 2, 5] {
+        let again = render(threads);
+        let names: Vec<&String> = again.iter().map(|f| &f.0).collect();
+        assert_eq!(names, one.iter().map(|f| &f.0).collect::<Vec<_>>());
+        for (a, b) in one.iter().zip(&again) {
+            assert!(a.1 == b.1, "{} differs with {threads} threads", a.0);
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The pictures of the GIF, composited frame over frame as a viewer shows them, as RGB.
+fn gif_pictures(path: &Path) -> Vec<Vec<u8>> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut d = opts
+        .read_info(std::io::Cursor::new(std::fs::read(path).unwrap()))
+        .unwrap();
+    let (w, h) = (d.width() as usize, d.height() as usize);
+    let palette = d.global_palette().unwrap().to_vec();
+    let mut canvas = vec![0u8; w * h];
+    let mut pictures = Vec::new();
+    while let Some(f) = d.read_next_frame().unwrap() {
+        assert_eq!(f.dispose, gif::DisposalMethod::Keep);
+        let fw = f.width as usize;
+        for (i, &c) in f.buffer.iter().enumerate() {
+            if Some(c) != f.transparent {
+                let (x, y) = (f.left as usize + i % fw, f.top as usize + i / fw);
+                canvas[y * w + x] = c;
+            }
+        }
+        let rgb = canvas
+            .iter()
+            .flat_map(|&c| palette[c as usize * 3..c as usize * 3 + 3].to_vec())
+            .collect();
+        pictures.push(rgb);
+    }
+    pictures
+}
+
+/// A PNG (any colour type) decoded to RGB.
+fn png_rgb(bytes: &[u8]) -> Vec<u8> {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    dec.set_transformations(png::Transformations::EXPAND);
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    buf
+}
+
+#[test]
+fn gif_shows_the_player_frames() {
+    let dir = scratch("gif-frames");
+    let o = SyntheticRun::default();
+    write_synthetic_run(&dir, &o).unwrap();
+    write_report(&dir).unwrap();
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    let player = html.split("var FRAMES=[").nth(1).unwrap();
+    let frames: Vec<Vec<u8>> = player
+        .split("];")
+        .next()
+        .unwrap()
+        .split("\"data:image/png;base64,")
+        .skip(1)
+        .map(|s| {
+            let b64 = s.split('"').next().unwrap();
+            png_rgb(
+                &base64::Engine::decode(&base64::engine::general_purpose::STANDARD, b64).unwrap(),
+            )
+        })
+        .collect();
+    let pictures = gif_pictures(&dir.join("figures/replay.gif"));
+    assert_eq!(pictures.len(), frames.len());
+    for (i, (p, f)) in pictures.iter().zip(&frames).enumerate() {
+        assert!(p == f, "GIF frame {i} differs from the player frame");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

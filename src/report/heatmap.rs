@@ -1,7 +1,10 @@
 //! Raster maps: resampling a cell grid to pixels, colouring, and colour bars.
 
+use std::ops::Range;
+
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use rayon::prelude::*;
 
 use super::error::OrRender;
 use super::mapchart::font;
@@ -10,29 +13,55 @@ use super::palette;
 /// Resamples a row-major `mw` x `mh` grid (index `y * mw + x`, y up) to `ow` x `oh` pixels
 /// (top row first), each pixel taking the maximum of the cells it covers (or the nearest
 /// cell when enlarging). NaN cells are ignored.
+///
+/// Output rows are computed in parallel; each is independent, so the result does not depend
+/// on the number of threads.
 pub fn resample_max(map: &[f32], mw: usize, mh: usize, ow: usize, oh: usize) -> Vec<f32> {
-    let span = |i: usize, n_out: usize, n_in: usize| {
-        let a = i * n_in / n_out;
-        let b = ((i + 1) * n_in / n_out).max(a + 1).min(n_in);
-        a..b
-    };
+    let mut out = vec![f32::NEG_INFINITY; ow * oh];
+    if ow == 0 {
+        return out;
+    }
     let cols: Vec<_> = (0..ow).map(|px| span(px, ow, mw)).collect();
-    let mut out = Vec::with_capacity(ow * oh);
-    for py in 0..oh {
+    out.par_chunks_mut(ow).enumerate().for_each(|(py, row)| {
         let rows = span(oh - 1 - py, oh, mh);
-        for xs in &cols {
-            let mut m = f32::NEG_INFINITY;
-            for y in rows.clone() {
-                for &v in &map[y * mw + xs.start..y * mw + xs.end] {
-                    if v > m {
-                        m = v;
-                    }
-                }
+        for (o, xs) in row.iter_mut().zip(&cols) {
+            *o = max_in(map, mw, xs.clone(), rows.clone());
+        }
+    });
+    out
+}
+
+/// The cells (of `n_in`) that output pixel `i` (of `n_out`) covers in [`resample_max`]:
+/// at least one, unless `n_in` is 0.
+pub fn span(i: usize, n_out: usize, n_in: usize) -> Range<usize> {
+    let a = i * n_in / n_out;
+    let b = ((i + 1) * n_in / n_out).max(a + 1).min(n_in);
+    a..b
+}
+
+/// The output pixels (of `n_out`) whose [`span`] meets cells `lo..=hi` (of `n_in > 0`), and
+/// possibly a neighbour more on each side.
+pub fn covering(lo: usize, hi: usize, n_in: usize, n_out: usize) -> Range<usize> {
+    // span(i) starts at floor(i n_in / n_out), which is <= hi only for i <= (hi + 1) n_out / n_in,
+    // and it reaches past lo only for i >= floor(lo n_out / n_in) - 1 (a conservative bound,
+    // checked by the test below).
+    let a = (lo * n_out / n_in).saturating_sub(1);
+    let b = ((hi + 1) * n_out / n_in + 1).min(n_out);
+    a..b
+}
+
+/// Largest non-NaN value of the cells `xs` x `ys` of a row-major `mw`-wide map
+/// (negative infinity if none).
+pub fn max_in(map: &[f32], mw: usize, xs: Range<usize>, ys: Range<usize>) -> f32 {
+    let mut m = f32::NEG_INFINITY;
+    for y in ys {
+        for &v in &map[y * mw + xs.start..y * mw + xs.end] {
+            if v > m {
+                m = v;
             }
-            out.push(m);
         }
     }
-    out
+    m
 }
 
 /// Largest finite value of a map (0 if none).
@@ -153,6 +182,23 @@ mod tests {
             vec![4.0, 5.0, 6.0, 7.0, 0.0, 1.0, 2.0, 3.0]
         );
         assert_eq!(resample_max(&map, 4, 2, 8, 1).len(), 8);
+    }
+
+    #[test]
+    fn covering_holds_every_pixel_that_meets_the_cells() {
+        for (n_in, n_out) in [(1000, 470), (10, 470), (470, 470), (7, 3), (3, 7), (1, 5)] {
+            for lo in 0..n_in.min(40) {
+                for hi in lo..n_in.min(lo + 12) {
+                    let c = covering(lo, hi, n_in, n_out);
+                    for i in 0..n_out {
+                        let s = span(i, n_out, n_in);
+                        if s.start <= hi && s.end > lo {
+                            assert!(c.contains(&i), "{n_in}->{n_out}: {lo}..={hi} misses {i}");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

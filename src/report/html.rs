@@ -381,7 +381,7 @@ fn figure(h: &mut String, f: &Figure) {
     let files: Vec<String> = f
         .files
         .iter()
-        .filter_map(|p| p.file_name()?.to_str().map(str::to_string))
+        .filter_map(|f| f.path.file_name()?.to_str().map(str::to_string))
         .collect();
     let _ = writeln!(h, "<figure id=\"fig-{}\">", f.name);
     match &f.embed {

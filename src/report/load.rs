@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::Value;
 
@@ -344,10 +345,12 @@ fn load_batch(dir: &Path, summary: Value) -> Result<BatchData, ReportError> {
         return Err(missing(dir, &names, BATCH_PRODUCER));
     }
     let rows: Vec<BatchRow> = read_csv(&dir.join("runs.csv"))?;
-    let examples = methods
-        .iter()
+    // Loaded in parallel; the first failure in method order is reported.
+    let examples: Vec<Result<RunData, ReportError>> = methods
+        .par_iter()
         .map(|m| load_run(&dir.join("example").join(m)))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect();
+    let examples = examples.into_iter().collect::<Result<Vec<_>, _>>()?;
     let baseline = summary
         .get("baseline")
         .and_then(Value::as_str)

@@ -7,6 +7,7 @@ pub mod batch_fig;
 pub mod curves;
 pub mod error;
 pub mod figures;
+pub mod gifdelta;
 pub mod heatmap;
 pub mod html;
 pub mod load;
@@ -16,6 +17,7 @@ pub mod palette;
 pub mod paths_fig;
 pub mod prior_fig;
 pub mod replay;
+pub mod sensing;
 pub mod synthetic;
 pub mod world_fig;
 
@@ -35,19 +37,32 @@ pub struct ReportSummary {
 /// Writes the figures and `report.html` of a run or batch directory.
 ///
 /// The kind of `dir` is taken from `summary.json` (`"kind": "run"` or `"batch"`). Every file is
-/// written under a temporary name and renamed into place. A directory with missing inputs
-/// gives [`ReportError::Missing`] naming them.
+/// written under a temporary name and renamed into place, the figures first and `report.html`
+/// last. A directory with missing inputs gives [`ReportError::Missing`] naming them.
+///
+/// The figures are drawn in parallel (rayon); the output does not depend on the number of
+/// threads.
 pub fn write_report(dir: &Path) -> Result<ReportSummary, ReportError> {
     palette::ensure_font();
     let input = load::load(dir)?;
     let fig_dir = dir.join("figures");
     std::fs::create_dir_all(&fig_dir).map_err(|e| ReportError::io(&fig_dir, e))?;
     let figs = figures::render_all(&input, &fig_dir)?;
-    let page = html::page(&input, &figs);
+    let files: Vec<(&Path, &[u8])> = figs
+        .iter()
+        .flat_map(|f| &f.files)
+        .map(|f| (f.path.as_path(), f.bytes.as_slice()))
+        .collect();
+    // The page is built while the figure files are being written.
+    let (written, page) = rayon::join(
+        || output::write_all_atomic(&files),
+        || html::page(&input, &figs),
+    );
+    written?;
     let html = dir.join("report.html");
     output::write_atomic(&html, page.as_bytes())?;
     Ok(ReportSummary {
-        figures: figs.iter().flat_map(|f| f.files.iter().cloned()).collect(),
+        figures: files.iter().map(|(p, _)| p.to_path_buf()).collect(),
         html,
     })
 }

@@ -121,3 +121,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
         ReportError::io(path, e)
     })
 }
+
+/// Writes every `(path, bytes)` with [`write_atomic`], each on its own thread so that the
+/// `fsync`s overlap. All writes finish; the first failure in the order of `files` is returned.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), ReportError> {
+    std::thread::scope(|s| {
+        let writers: Vec<_> = files
+            .iter()
+            .map(|&(path, bytes)| s.spawn(move || write_atomic(path, bytes)))
+            .collect();
+        writers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect()
+    })
+}

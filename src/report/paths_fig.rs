@@ -114,6 +114,10 @@ fn footprint(canvas: &mut Canvas, run: &RunData, rect: (i32, i32, usize, usize))
     let sy = ph as f64 / run.world.height as f64;
     let r = run.world.r_uav * sx;
     let ri = r.ceil() as i32;
+    // Half-width of the disc on each row offset -ri..=ri.
+    let halves: Vec<i32> = (-ri..=ri)
+        .map(|dy| ((r * r - (dy * dy) as f64).max(0.0)).sqrt() as i32)
+        .collect();
     let mut mask = vec![false; pw * ph];
     for track in &run.tracks {
         let mut last = (i32::MIN, i32::MIN);
@@ -124,15 +128,15 @@ fn footprint(canvas: &mut Canvas, run: &RunData, rect: (i32, i32, usize, usize))
                 continue;
             }
             last = (cx, cy);
-            for dy in -ri..=ri {
+            for (dy, half) in (-ri..=ri).zip(&halves) {
                 let y = cy + dy;
                 if y < 0 || y >= ph as i32 {
                     continue;
                 }
-                let half = ((r * r - (dy * dy) as f64).max(0.0)).sqrt() as i32;
                 let (a, b) = ((cx - half).max(0), (cx + half).min(pw as i32 - 1));
-                for x in a..=b {
-                    mask[y as usize * pw + x as usize] = true;
+                if a <= b {
+                    let row = y as usize * pw;
+                    mask[row + a as usize..=row + b as usize].fill(true);
                 }
             }
         }

@@ -21,7 +21,7 @@ pub fn size(n: usize) -> (u32, u32) {
 }
 
 /// Renders the priors, on a linear or a log colour scale, into a canvas.
-pub fn render(priors: &[Prior], world: &World, log: bool) -> Result<Canvas, String> {
+pub fn render(priors: &[&Prior], world: &World, log: bool) -> Result<Canvas, String> {
     let (w, h) = size(priors.len());
     let mut canvas = Canvas::new(w, h);
     let max = priors

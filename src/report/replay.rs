@@ -1,16 +1,17 @@
 //! The replay: the probability map fading under search, UAVs moving and targets being captured,
-//! as an animated GIF (fixed palette) and as small PNG frames for the HTML player.
-
-use std::borrow::Cow;
+//! as an animated GIF (fixed palette, frames storing only what changed) and as PNG frames for
+//! the HTML player.
 
 use plotters::prelude::*;
+use rayon::prelude::*;
 
 use super::error::OrRender;
 use super::heatmap::{self, Scale};
-use super::load::{Prior, RunData, TrackRow};
+use super::load::{Prior, RunData};
 use super::mapchart::font;
 use super::output::{self, Canvas};
-use super::palette;
+use super::sensing::{FadingMap, Raster, at};
+use super::{gifdelta, palette};
 
 /// Size of a GIF frame (px).
 pub const SIZE: (u32, u32) = (500, 500);
@@ -18,6 +19,8 @@ pub const SIZE: (u32, u32) = (500, 500);
 pub const SMALL: (u32, u32) = SIZE;
 /// Most frames in the animation.
 pub const MAX_FRAMES: usize = 80;
+/// Frames made at a time (bounds the memory held for drawing and encoding).
+const CHUNK: usize = 16;
 
 const HEADER: u32 = 30;
 const MAP: u32 = SIZE.1 - HEADER;
@@ -29,10 +32,17 @@ const UAV: usize = GRAY + GRAYS;
 const TARGET_FREE: usize = UAV + 8;
 const TARGET_CAPTURED: usize = TARGET_FREE + 1;
 const OBSTACLE: usize = TARGET_FREE + 2;
+/// Unchanged pixels of a GIF delta frame (one past the palette).
+const TRANSPARENT: u8 = OBSTACLE as u8 + 1;
+
+/// A drawn frame: its palette indices (`SIZE` px) and its PNG for the player.
+type Drawn = (Vec<u8>, Vec<u8>);
+/// One byte buffer per frame.
+type PerFrame = Vec<Vec<u8>>;
 
 /// The rendered replay.
 pub struct Replay {
-    /// The GIF file.
+    /// The GIF file (moved out into the figure's files once the figure is built).
     pub gif: Vec<u8>,
     /// PNG frames (indexed colour, `SMALL` px) for the HTML player.
     pub frames: Vec<Vec<u8>>,
@@ -54,53 +64,6 @@ fn palette_rgb() -> Vec<[u8; 3]> {
     p
 }
 
-/// Log of the sensing factor 1 - lambda_p (1 - d^4 / r^4) for integer cell offsets.
-struct Kernel {
-    r: i64,
-    w: usize,
-    ln: Vec<f32>,
-}
-
-impl Kernel {
-    fn new(r_uav: f64, lambda_p: f64) -> Self {
-        let r = r_uav.floor() as i64;
-        let w = (2 * r + 1) as usize;
-        let mut ln = vec![0.0; w * w];
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let d2 = (dx * dx + dy * dy) as f64;
-                if d2 <= r_uav * r_uav {
-                    let q = d2 * d2 / r_uav.powi(4);
-                    ln[((dy + r) as usize) * w + (dx + r) as usize] =
-                        (1.0 - lambda_p * (1.0 - q)).ln() as f32;
-                }
-            }
-        }
-        Self { r, w, ln }
-    }
-
-    /// Applies one UAV's sensing at cell-centre position (x, y).
-    fn apply(&self, logp: &mut [f32], mw: usize, mh: usize, x: f64, y: f64) {
-        let (cx, cy) = (x.floor() as i64, y.floor() as i64);
-        for dy in -self.r..=self.r {
-            let yy = cy + dy;
-            if yy < 0 || yy >= mh as i64 {
-                continue;
-            }
-            let krow = &self.ln[((dy + self.r) as usize) * self.w..][..self.w];
-            let x0 = (cx - self.r).max(0);
-            let x1 = (cx + self.r).min(mw as i64 - 1);
-            if x0 > x1 {
-                continue;
-            }
-            let row = &mut logp[yy as usize * mw..][..mw];
-            for xx in x0..=x1 {
-                row[xx as usize] += krow[(xx - cx + self.r) as usize];
-            }
-        }
-    }
-}
-
 /// The frame steps: up to `MAX_FRAMES` evenly spaced over 0..=steps.
 pub fn frame_steps(steps: u32) -> Vec<u32> {
     let n = (steps as usize + 1).clamp(1, MAX_FRAMES);
@@ -113,50 +76,52 @@ pub fn frame_steps(steps: u32) -> Vec<u32> {
 }
 
 /// Renders the replay of `run` over `prior`.
+///
+/// Frames are made `CHUNK` at a time, to bound memory: the maps in step order (each itself
+/// row-parallel), then the frames drawn and PNG-encoded in parallel, then their GIF frames
+/// LZW-encoded in parallel and appended in order. The bytes do not depend on the number of
+/// threads.
 pub fn render(run: &RunData, prior: &Prior) -> Result<Replay, String> {
-    let w = &run.world;
-    let (mw, mh) = (w.width, w.height);
-    let steps = run.steps.len() as u32;
-    let ks = frame_steps(steps);
-    let kernel = Kernel::new(w.r_uav, w.lambda_p);
+    let ks = frame_steps(run.steps.len() as u32);
     let scale = Scale::Log {
         max: heatmap::finite_max(&prior.logp),
         span: 30.0,
     };
-    let pal = palette_rgb();
-    let flat: Vec<u8> = pal.iter().flatten().copied().collect();
     let obstacles = obstacle_mask(run);
-    let mut logp = prior.logp.clone();
-    let mut cursor = vec![0usize; run.tracks.len()];
+    let raster = Raster {
+        n: MAP as usize,
+        scale,
+        levels: LEVELS,
+        mask: &obstacles,
+        masked: OBSTACLE as u8,
+    };
+    let mut map = FadingMap::new(run, &prior.logp, raster);
+    let pal = palette_rgb();
+    let mut flat: Vec<u8> = pal.iter().flatten().copied().collect();
+    // The transparent index of the delta frames; its colour is never shown.
+    flat.extend([255, 255, 255]);
     let mut gif_bytes = Vec::new();
-    let mut small = Vec::new();
+    let mut small = Vec::with_capacity(ks.len());
     {
         let mut enc =
             gif::Encoder::new(&mut gif_bytes, SIZE.0 as u16, SIZE.1 as u16, &flat).rd()?;
         enc.set_repeat(gif::Repeat::Infinite).rd()?;
-        let mut k_done = 0u32;
-        for (fi, &k) in ks.iter().enumerate() {
-            while k_done < k {
-                k_done += 1;
-                for (u, track) in run.tracks.iter().enumerate() {
-                    if let Some(t) = at(track, &mut cursor[u], k_done)
-                        && t.mode.flying()
-                    {
-                        kernel.apply(&mut logp, mw, mh, t.x, t.y);
-                    }
-                }
+        let mut prev: Option<Vec<u8>> = None;
+        for (c, chunk) in ks.chunks(CHUNK).enumerate() {
+            let maps: PerFrame = chunk
+                .iter()
+                .map(|&k| {
+                    map.advance(k);
+                    map.pixels().to_vec()
+                })
+                .collect();
+            let (mut idx, pngs) = draw(run, maps, chunk, &pal)?;
+            let first = c * CHUNK;
+            for f in gif_frames(prev.as_deref(), &idx, first, ks.len()) {
+                enc.write_lzw_pre_encoded_frame(&f).rd()?;
             }
-            let idx = frame(run, &logp, scale, &obstacles, k)?;
-            let delay = if fi + 1 == ks.len() { 250 } else { 8 };
-            let f = gif::Frame {
-                width: SIZE.0 as u16,
-                height: SIZE.1 as u16,
-                buffer: Cow::Borrowed(&idx),
-                delay,
-                ..gif::Frame::default()
-            };
-            enc.write_frame(&f).rd()?;
-            small.push(frame_png(&idx, &pal)?);
+            small.extend(pngs);
+            prev = idx.pop();
         }
     }
     Ok(Replay {
@@ -166,58 +131,87 @@ pub fn render(run: &RunData, prior: &Prior) -> Result<Replay, String> {
     })
 }
 
-/// The track row at step `k` (or the latest before it), advancing `cursor`.
-fn at<'a>(track: &'a [TrackRow], cursor: &mut usize, k: u32) -> Option<&'a TrackRow> {
-    while *cursor + 1 < track.len() && track[*cursor + 1].k <= k {
-        *cursor += 1;
-    }
-    track.get(*cursor).filter(|t| t.k <= k)
+/// Draws the frames of steps `ks` over their map rasters `maps`, in parallel: their palette
+/// indices and their PNGs. The first failure in frame order is returned.
+fn draw(
+    run: &RunData,
+    maps: PerFrame,
+    ks: &[u32],
+    pal: &[[u8; 3]],
+) -> Result<(PerFrame, PerFrame), String> {
+    let drawn: Vec<Result<Drawn, String>> = maps
+        .into_par_iter()
+        .zip(ks)
+        .map(|(levels, &k)| {
+            let idx = frame(run, &levels, k)?;
+            let png = frame_png(&idx, pal)?;
+            Ok((idx, png))
+        })
+        .collect();
+    Ok(drawn
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip())
 }
 
+/// The LZW-encoded GIF frames of frames `idx`, numbered from `first` of `total`, each storing
+/// what changed since the one before (`prev` for the first; none for frame 0).
+fn gif_frames(
+    prev: Option<&[u8]>,
+    idx: &[Vec<u8>],
+    first: usize,
+    total: usize,
+) -> Vec<gif::Frame<'static>> {
+    (0..idx.len())
+        .into_par_iter()
+        .map(|i| {
+            let before = if i == 0 {
+                prev
+            } else {
+                Some(idx[i - 1].as_slice())
+            };
+            let (w, h) = (SIZE.0 as u16, SIZE.1 as u16);
+            let mut f = gifdelta::frame(before, &idx[i], w, h, TRANSPARENT);
+            f.delay = if first + i + 1 == total { 250 } else { 8 };
+            f.make_lzw_pre_encoded();
+            f
+        })
+        .collect()
+}
+
+/// Which map pixels (`MAP` x `MAP`, top row first) have their centre inside an obstacle.
 fn obstacle_mask(run: &RunData) -> Vec<bool> {
     let w = &run.world;
     let n = MAP as usize;
     let mut m = vec![false; n * n];
-    for py in 0..n {
+    m.par_chunks_mut(n).enumerate().for_each(|(py, row)| {
         let y = (n - 1 - py) as f64 + 0.5;
-        for px in 0..n {
+        for (px, inside) in row.iter_mut().enumerate() {
             let x = px as f64 + 0.5;
             let (cx, cy) = (
                 x / n as f64 * w.width as f64,
                 y / n as f64 * w.height as f64,
             );
-            m[py * n + px] = w
+            *inside = w
                 .obstacles
                 .iter()
                 .any(|o| (cx - o.x).powi(2) + (cy - o.y).powi(2) <= o.r * o.r);
         }
-    }
+    });
     m
 }
 
-/// One indexed frame at step `k`.
-fn frame(
-    run: &RunData,
-    logp: &[f32],
-    scale: Scale,
-    obstacles: &[bool],
-    k: u32,
-) -> Result<Vec<u8>, String> {
+/// One indexed frame at step `k`: the header line, the map `levels` (`MAP` x `MAP` palette
+/// indices), targets and UAVs.
+fn frame(run: &RunData, levels: &[u8], k: u32) -> Result<Vec<u8>, String> {
     let w = &run.world;
     let n = MAP as usize;
     let mut idx = vec![(GRAY + GRAYS - 1) as u8; (SIZE.0 * SIZE.1) as usize];
     header(&mut idx, run, k)?;
-    let vals = heatmap::resample_max(logp, w.width, w.height, n, n);
-    for (i, v) in vals.iter().enumerate() {
-        let c = if obstacles[i] {
-            OBSTACLE
-        } else {
-            let t = scale.t(*v);
-            let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-            (t * (LEVELS - 1) as f64).round() as usize
-        };
-        let (px, py) = (i % n, i / n);
-        idx[(HEADER as usize + py) * SIZE.0 as usize + MAP_X as usize + px] = c as u8;
+    for (py, row) in levels.chunks_exact(n).enumerate() {
+        let start = (HEADER as usize + py) * SIZE.0 as usize + MAP_X as usize;
+        idx[start..start + n].copy_from_slice(row);
     }
     let to_px = |x: f64, y: f64| {
         let px = MAP_X as f64 + x / w.width as f64 * n as f64;
@@ -325,17 +319,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn kernel_is_the_sensing_factor() {
-        let k = Kernel::new(10.0, 0.1);
-        let at = |dx: i64, dy: i64| k.ln[((dy + k.r) as usize) * k.w + (dx + k.r) as usize];
-        assert!((at(0, 0) - 0.9f32.ln()).abs() < 1e-6);
-        assert_eq!(at(10, 0), 0.0);
-        assert_eq!(at(10, 10), 0.0);
-        let q = 25.0f64 * 25.0 / 1e4;
-        assert!((at(3, 4) as f64 - (1.0 - 0.1 * (1.0 - q)).ln()).abs() < 1e-6);
-    }
-
-    #[test]
     fn frames_span_the_mission() {
         let ks = frame_steps(1639);
         assert_eq!(ks.len(), MAX_FRAMES);
@@ -346,6 +329,8 @@ mod tests {
 
     #[test]
     fn palette_fits_a_gif() {
-        assert!(palette_rgb().len() <= 256);
+        // With room for the transparent index.
+        assert_eq!(palette_rgb().len(), TRANSPARENT as usize);
+        assert!(palette_rgb().len() < 256);
     }
 }
