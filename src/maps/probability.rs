@@ -18,7 +18,7 @@ const NORM_CUTOFF: f64 = 60.0;
 /// Observation terms this far below a cell's largest term are left out of its log-sum-exp.
 const LSE_CUTOFF: f64 = 40.0;
 /// Side of the tiles the initial map is computed in, cells.
-const TILE: u32 = 32;
+const TILE: u32 = 16;
 /// Slack (nats) on the tile bounds, far above their rounding error.
 const TILE_MARGIN: f64 = 1.0;
 /// A cell whose P is below e^-25 (1.4e-11) of the total is left out of the running sum behind
