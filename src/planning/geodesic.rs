@@ -70,6 +70,25 @@ impl FreeMask {
         }
     }
 
+    /// The free bits of cells `i .. i + 64` (bit j is cell i + j; 0 past the map's end).
+    #[inline]
+    pub fn bits_from(&self, i: usize) -> u64 {
+        let (q, r) = (i / 64, i % 64);
+        let lo = self.bits.get(q).copied().unwrap_or(0) >> r;
+        let hi = if r == 0 {
+            0
+        } else {
+            self.bits.get(q + 1).copied().unwrap_or(0) << (64 - r)
+        };
+        let v = lo | hi;
+        let left = self.len().saturating_sub(i);
+        if left >= 64 {
+            v
+        } else {
+            v & ((1u64 << left) - 1)
+        }
+    }
+
     /// Whether cell `i` satisfies S_o.
     #[inline]
     pub fn is_free(&self, i: usize) -> bool {
@@ -113,35 +132,7 @@ impl FreeMask {
     }
 }
 
-/// Cells reachable from the cells of `from` through free cells (8-neighbour, no corner cutting).
-pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
-    let mut seen = vec![false; mask.len()];
-    let mut stack: Vec<IVec2> = Vec::new();
-    for p in from {
-        if let Some(i) = mask.index_of(*p).filter(|&i| mask.is_free(i)) {
-            seen[i] = true;
-            stack.push(IVec2::new(
-                (i % mask.width as usize) as i32,
-                (i / mask.width as usize) as i32,
-            ));
-        }
-    }
-    while let Some(c) = stack.pop() {
-        for d in NEIGHBOURS {
-            let n = c + d;
-            if !mask.in_map(n) {
-                continue;
-            }
-            let i = mask.idx(n);
-            if seen[i] || !mask.is_free(i) || mask.cuts_corner(c, d) {
-                continue;
-            }
-            seen[i] = true;
-            stack.push(n);
-        }
-    }
-    seen
-}
+pub use super::reach::connected_from;
 
 /// G: shortest-path distance (cells, blocked steps weighted) from each cell to the nearest airport.
 #[derive(Debug, Clone)]

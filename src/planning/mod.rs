@@ -6,3 +6,4 @@ pub mod decision;
 pub mod forces;
 pub mod geodesic;
 pub mod moves;
+pub mod reach;

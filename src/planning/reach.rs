@@ -1,0 +1,243 @@
+//! Which free cells a UAV can reach from the airports: the world generator's connectivity check
+//! (MODEL.md section 2, `switches.connected_check`).
+//!
+//! Moves are the 8 neighbours, and a diagonal may not cut the corner of a blocked cell. A
+//! diagonal is then allowed only when both cells beside it are free, and through either of them
+//! the same cell is two orthogonal moves away, so the reachable set is exactly the 4-connected
+//! component of the free cells: that is what [`connected_from`] floods, a row of 64 cells per
+//! machine word. Within a row, a run of free cells holding a reached cell is filled by one
+//! carry-propagating addition each way; between rows, reached cells pass to the free cells
+//! straight below (a downward sweep) and above (an upward sweep). Sweeps repeat until nothing
+//! changes; for the rare maze that needs many of them, a cell-by-cell flood finishes the job.
+//! The result is the same set either way (tests/equations.rs compares it with the flood).
+
+use super::geodesic::{FreeMask, NEIGHBOURS};
+use glam::{DVec2, IVec2};
+
+/// Sweep pairs (down, then up) after which the cell-by-cell flood takes over.
+const MAX_SWEEPS: usize = 32;
+
+/// Cells reachable from the cells of `from` through free cells (8-neighbour, no corner cutting).
+pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
+    connected_within(mask, from, MAX_SWEEPS)
+}
+
+/// [`connected_from`] with at most `max_sweeps` sweep pairs before the cell-by-cell flood.
+fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Vec<bool> {
+    let (w, h) = (mask.width as usize, mask.height as usize);
+    let words = w.div_ceil(64);
+    // Row-aligned copies of the free mask: row y is words y*words .. (y+1)*words, bit x%64 of
+    // word x/64 is cell x; bits past the row's end are 0 (never free).
+    let mut free = vec![0u64; words * h];
+    for y in 0..h {
+        for k in 0..words {
+            let n = (w - 64 * k).min(64);
+            let bits = mask.bits_from(y * w + 64 * k);
+            free[y * words + k] = if n == 64 {
+                bits
+            } else {
+                bits & ((1u64 << n) - 1)
+            };
+        }
+    }
+    let mut reach = vec![0u64; words * h];
+    for p in from {
+        if let Some(i) = mask.index_of(*p).filter(|&i| mask.is_free(i)) {
+            let (x, y) = (i % w, i / w);
+            reach[y * words + x / 64] |= 1u64 << (x % 64);
+        }
+    }
+    let mut scratch = RowScratch::new(words);
+    let mut settled = false;
+    for _ in 0..max_sweeps {
+        let mut changed = false;
+        for y in 0..h {
+            changed |= spread_row(&mut reach, &free, words, y, y.checked_sub(1), &mut scratch);
+        }
+        for y in (0..h).rev() {
+            changed |= spread_row(
+                &mut reach,
+                &free,
+                words,
+                y,
+                (y + 1 < h).then_some(y + 1),
+                &mut scratch,
+            );
+        }
+        if !changed {
+            settled = true;
+            break;
+        }
+    }
+    let mut seen = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            seen[y * w + x] = reach[y * words + x / 64] >> (x % 64) & 1 == 1;
+        }
+    }
+    if !settled {
+        let seeds: Vec<usize> = (0..w * h).filter(|&i| seen[i]).collect();
+        flood(mask, &seeds, &mut seen);
+    }
+    seen
+}
+
+/// Buffers for one row's fill.
+struct RowScratch {
+    seeds: Vec<u64>,
+    up: Vec<u64>,
+    rev_free: Vec<u64>,
+    rev_seeds: Vec<u64>,
+    down: Vec<u64>,
+}
+
+impl RowScratch {
+    fn new(words: usize) -> Self {
+        Self {
+            seeds: vec![0; words],
+            up: vec![0; words],
+            rev_free: vec![0; words],
+            rev_seeds: vec![0; words],
+            down: vec![0; words],
+        }
+    }
+}
+
+/// Row `y` takes the reached cells of row `from` (if any) that are free in row `y`, then fills
+/// every horizontal run of free cells holding a reached cell. Whether row `y` changed.
+fn spread_row(
+    reach: &mut [u64],
+    free: &[u64],
+    words: usize,
+    y: usize,
+    from: Option<usize>,
+    s: &mut RowScratch,
+) -> bool {
+    let row = y * words..(y + 1) * words;
+    let f = &free[row.clone()];
+    for k in 0..words {
+        let passed = from.map_or(0, |r| reach[r * words + k]);
+        s.seeds[k] = (reach[row.start + k] | passed) & f[k];
+    }
+    if s.seeds.iter().all(|&v| v == 0) {
+        return false;
+    }
+    fill_up(f, &s.seeds, &mut s.up);
+    // Towards lower bits: the same fill on the row reversed end to end.
+    for k in 0..words {
+        s.rev_free[k] = f[words - 1 - k].reverse_bits();
+        s.rev_seeds[k] = s.seeds[words - 1 - k].reverse_bits();
+    }
+    fill_up(&s.rev_free, &s.rev_seeds, &mut s.down);
+    let mut changed = false;
+    for k in 0..words {
+        let v = s.up[k] | s.down[words - 1 - k].reverse_bits();
+        changed |= v != reach[row.start + k];
+        reach[row.start + k] = v;
+    }
+    changed
+}
+
+/// The cells of each run of ones in `free` from a `seeds` bit up to the run's top (seeds within
+/// free), across words: adding the seeds to the run carries through it, so the bits that change
+/// (within free) are the seeds' runs above them; the seeds themselves are added back.
+fn fill_up(free: &[u64], seeds: &[u64], out: &mut [u64]) {
+    let mut carry = false;
+    for k in 0..free.len() {
+        let (sum, c1) = free[k].overflowing_add(seeds[k]);
+        let (sum, c2) = sum.overflowing_add(u64::from(carry));
+        carry = c1 || c2;
+        out[k] = ((sum ^ free[k]) & free[k]) | seeds[k];
+    }
+}
+
+/// Cell-by-cell flood from `seeds` (already marked in `seen`): 8 neighbours, no corner cutting.
+pub fn flood(mask: &FreeMask, seeds: &[usize], seen: &mut [bool]) {
+    let w = mask.width as usize;
+    let mut stack: Vec<IVec2> = seeds
+        .iter()
+        .map(|&i| IVec2::new((i % w) as i32, (i / w) as i32))
+        .collect();
+    let in_map =
+        |c: IVec2| c.x >= 0 && c.y >= 0 && (c.x as u32) < mask.width && (c.y as u32) < mask.height;
+    let free = |c: IVec2| mask.is_free(c.y as usize * w + c.x as usize);
+    while let Some(c) = stack.pop() {
+        for d in NEIGHBOURS {
+            let n = c + d;
+            if !in_map(n) {
+                continue;
+            }
+            let i = n.y as usize * w + n.x as usize;
+            let cuts = d.x != 0
+                && d.y != 0
+                && (!free(IVec2::new(c.x + d.x, c.y)) || !free(IVec2::new(c.x, c.y + d.y)));
+            if seen[i] || !free(n) || cuts {
+                continue;
+            }
+            seen[i] = true;
+            stack.push(n);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{Obstacle, WorldSpec};
+    use rand::{RngExt, SeedableRng};
+
+    /// The cell-by-cell flood from the cells of `from`: the reference.
+    fn reference(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
+        let mut seen = vec![false; mask.len()];
+        let seeds: Vec<usize> = from
+            .iter()
+            .filter_map(|p| mask.index_of(*p).filter(|&i| mask.is_free(i)))
+            .collect();
+        for &i in &seeds {
+            seen[i] = true;
+        }
+        flood(mask, &seeds, &mut seen);
+        seen
+    }
+
+    #[test]
+    fn row_sweeps_reach_exactly_the_cells_the_flood_reaches() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        // Widths around word boundaries; dense fields of overlapping discs seal pockets off.
+        for (w, h, n) in [
+            (64, 40, 12),
+            (65, 33, 30),
+            (130, 70, 60),
+            (200, 9, 8),
+            (127, 128, 90),
+        ] {
+            for _ in 0..6 {
+                let obstacles = (0..n)
+                    .map(|_| Obstacle {
+                        centre: DVec2::new(
+                            rng.random_range(0.0..f64::from(w)),
+                            rng.random_range(0.0..f64::from(h)),
+                        ),
+                        radius: rng.random_range(1.0..8.0),
+                    })
+                    .collect();
+                let airports = vec![DVec2::new(0.5, 0.5), DVec2::new(f64::from(w) - 0.5, 4.5)];
+                let world = WorldSpec {
+                    width: w,
+                    height: h,
+                    airports: airports.clone(),
+                    obstacles,
+                    targets: vec![],
+                };
+                let mask = FreeMask::new(&world, 1.5);
+                let want = reference(&mask, &airports);
+                assert!(want.iter().any(|&b| b), "some cell is reached");
+                for sweeps in [MAX_SWEEPS, 1, 0] {
+                    let got = connected_within(&mask, &airports, sweeps);
+                    let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+                    assert_eq!(differ, 0, "{w}x{h}, {n} obstacles, {sweeps} sweeps");
+                }
+            }
+        }
+    }
+}
