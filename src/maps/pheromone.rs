@@ -23,7 +23,9 @@ impl PheromoneMap {
     pub fn new(cells: usize, min: f64, max: f64, rise: f64) -> Self {
         let init = ((min + max) / 2.0) as f32;
         Self {
-            value: vec![init; cells],
+            value: super::pages::filled(cells, init),
+            // Zeroed lazily by the OS (not on huge pages): a cell's page is only materialised
+            // when a UAV first senses it, which keeps a large map's unvisited area free.
             last: vec![0; cells],
             min: min as f32,
             max: max as f32,

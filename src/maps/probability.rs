@@ -207,7 +207,7 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
     for o in observations(world, p).iter().flatten() {
         dens.push(Density::new(o.pos, method.covariance(o, p), w, h));
     }
-    let mut out = vec![f32::NEG_INFINITY; w as usize * h as usize];
+    let mut out = super::pages::filled(w as usize * h as usize, f32::NEG_INFINITY);
     if dens.is_empty() {
         return out;
     }

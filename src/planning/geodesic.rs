@@ -159,7 +159,7 @@ impl GeodesicField {
         // path to an airport, detoured around cut corners, costs at most 2 x ORTHO x
         // BLOCKED_FACTOR = 20,000 per cell of max(Lx, Ly) <= 100,000 (the scenario bound).
         let ring = MAX_STEP as usize + 1;
-        let mut best = vec![u32::MAX; n];
+        let mut best = crate::maps::pages::filled(n, u32::MAX);
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
         let mut open = 0usize;
         for a in &world.airports {
@@ -223,17 +223,15 @@ impl GeodesicField {
             d += 1;
             slot = if slot + 1 == ring { 0 } else { slot + 1 };
         }
-        let dist = best
-            .iter()
-            .map(|&b| {
-                let b = if b == u32::MAX {
-                    u64::MAX
-                } else {
-                    u64::from(b)
-                };
-                (b as f64 / SCALE) as f32
-            })
-            .collect();
+        let mut dist = crate::maps::pages::filled(n, 0.0f32);
+        for (g, &b) in dist.iter_mut().zip(&best) {
+            let b = if b == u32::MAX {
+                u64::MAX
+            } else {
+                u64::from(b)
+            };
+            *g = (b as f64 / SCALE) as f32;
+        }
         Self {
             width: mask.width,
             height: mask.height,

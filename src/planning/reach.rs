@@ -69,7 +69,7 @@ fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Vec<b
             break;
         }
     }
-    let mut seen = vec![false; w * h];
+    let mut seen = crate::maps::pages::filled(w * h, false);
     for y in 0..h {
         for x in 0..w {
             seen[y * w + x] = reach[y * words + x / 64] >> (x % 64) & 1 == 1;
