@@ -1,6 +1,7 @@
 //! Benchmarks: one paper-scale mission per method and its parts (`cargo bench`).
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use glam::IVec2;
 use std::hint::black_box;
 use std::time::Duration;
 use swarmsearch::experiment::{BatchSpec, run_batch};
@@ -11,6 +12,7 @@ use swarmsearch::metrics::Recording;
 use swarmsearch::planning::geodesic::GeodesicField;
 use swarmsearch::prelude::*;
 use swarmsearch::scenario::parse_scenario;
+use swarmsearch::systems::sensing::sense_disc;
 
 fn paper() -> Scenario {
     parse_scenario(include_str!("../scenarios/paper.ron"), "paper.ron".as_ref()).expect("valid")
@@ -112,28 +114,13 @@ fn parts(c: &mut Criterion) {
             },
             |(prob, aco, cov)| {
                 for &(k, x, y) in &discs {
-                    // Exactly as the sensing system runs it (src/systems/sensing.rs).
-                    wide(
-                        #[inline(always)]
-                        || {
-                            kernel.for_each_span(
-                                p.width,
-                                p.height,
-                                x,
-                                y,
-                                #[inline(always)]
-                                |base, x0, k0, n| {
-                                    let s = base + x0;
-                                    prob.search_span(
-                                        s,
-                                        &kernel.log_p[k0..k0 + n],
-                                        &kernel.removed_p[k0..k0 + n],
-                                    );
-                                    aco.scale_span(s, &kernel.aco[k0..k0 + n], k);
-                                    cov.mark_span(s, n);
-                                },
-                            )
-                        },
+                    sense_disc(
+                        &kernel,
+                        p.width,
+                        p.height,
+                        (prob, aco, cov),
+                        IVec2::new(x, y),
+                        k,
                     );
                 }
                 black_box(prob.sum)

@@ -7,6 +7,7 @@ use crate::planning::moves::centre;
 use crate::plugin::Mission;
 use crate::scenario::Params;
 use bevy_ecs::prelude::*;
+use glam::IVec2;
 
 /// Apply each flying UAV's disc, in UAV index order.
 #[allow(clippy::too_many_arguments)]
@@ -26,28 +27,7 @@ pub fn sense(
         if !uav.mode.flying() {
             continue;
         }
-        crate::maps::lanes::wide(
-            #[inline(always)]
-            || {
-                kernel.for_each_span(
-                    p.width,
-                    p.height,
-                    uav.cell.x,
-                    uav.cell.y,
-                    #[inline(always)]
-                    |base, x0, k0, n| {
-                        let start = base + x0;
-                        prob.search_span(
-                            start,
-                            &kernel.log_p[k0..k0 + n],
-                            &kernel.removed_p[k0..k0 + n],
-                        );
-                        aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
-                        cov.mark_span(start, n);
-                    },
-                )
-            },
-        );
+        sense_disc(&kernel, p.width, p.height, (prob, aco, cov), uav.cell, k);
         let here = centre(uav.cell);
         for mut t in &mut targets {
             if !t.detected && t.pos.distance(here) <= p.r_uav {
@@ -55,4 +35,40 @@ pub fn sense(
             }
         }
     }
+}
+
+/// One UAV's disc at `cell` in step `k`: the search update of P and eq. (9) on Aco over every
+/// on-map cell within R_uav, and those cells marked searched. Runs in the widest vector lanes the
+/// CPU has (`maps::lanes`); `benches/mission.rs` measures this very function against its floor.
+#[inline(always)]
+pub fn sense_disc(
+    kernel: &SensorKernel,
+    width: u32,
+    height: u32,
+    (prob, aco, cov): (&mut ProbabilityMap, &mut PheromoneMap, &mut CoverageMap),
+    cell: IVec2,
+    k: u32,
+) {
+    crate::maps::lanes::wide(
+        #[inline(always)]
+        || {
+            kernel.for_each_span(
+                width,
+                height,
+                cell.x,
+                cell.y,
+                #[inline(always)]
+                |base, x0, k0, n| {
+                    let start = base + x0;
+                    prob.search_span(
+                        start,
+                        &kernel.log_p[k0..k0 + n],
+                        &kernel.removed_p[k0..k0 + n],
+                    );
+                    aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
+                    cov.mark_span(start, n);
+                },
+            )
+        },
+    );
 }
