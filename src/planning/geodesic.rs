@@ -112,27 +112,27 @@ impl FreeMask {
             .then(|| y as usize * self.width as usize + x as usize)
     }
 
+    /// Whether cell `c` is on the map.
     #[inline]
-    fn in_map(&self, c: IVec2) -> bool {
+    pub(super) fn in_map(&self, c: IVec2) -> bool {
         c.x >= 0 && c.y >= 0 && (c.x as u32) < self.width && (c.y as u32) < self.height
     }
 
+    /// Row-major index of cell `c`.
     #[inline]
-    fn idx(&self, c: IVec2) -> usize {
+    pub(super) fn idx(&self, c: IVec2) -> usize {
         c.y as usize * self.width as usize + c.x as usize
     }
 
     /// Whether a diagonal step from `c` by `d` cuts the corner of a blocked cell.
     #[inline]
-    fn cuts_corner(&self, c: IVec2, d: IVec2) -> bool {
+    pub(super) fn cuts_corner(&self, c: IVec2, d: IVec2) -> bool {
         d.x != 0
             && d.y != 0
             && (!self.is_free(self.idx(IVec2::new(c.x + d.x, c.y)))
                 || !self.is_free(self.idx(IVec2::new(c.x, c.y + d.y))))
     }
 }
-
-pub use super::reach::connected_from;
 
 /// G: shortest-path distance (cells, blocked steps weighted) from each cell to the nearest airport.
 #[derive(Debug, Clone)]

@@ -152,26 +152,20 @@ fn fill_up(free: &[u64], seeds: &[u64], out: &mut [u64]) {
 }
 
 /// Cell-by-cell flood from `seeds` (already marked in `seen`): 8 neighbours, no corner cutting.
-pub fn flood(mask: &FreeMask, seeds: &[usize], seen: &mut [bool]) {
+fn flood(mask: &FreeMask, seeds: &[usize], seen: &mut [bool]) {
     let w = mask.width as usize;
     let mut stack: Vec<IVec2> = seeds
         .iter()
         .map(|&i| IVec2::new((i % w) as i32, (i / w) as i32))
         .collect();
-    let in_map =
-        |c: IVec2| c.x >= 0 && c.y >= 0 && (c.x as u32) < mask.width && (c.y as u32) < mask.height;
-    let free = |c: IVec2| mask.is_free(c.y as usize * w + c.x as usize);
     while let Some(c) = stack.pop() {
         for d in NEIGHBOURS {
             let n = c + d;
-            if !in_map(n) {
+            if !mask.in_map(n) {
                 continue;
             }
-            let i = n.y as usize * w + n.x as usize;
-            let cuts = d.x != 0
-                && d.y != 0
-                && (!free(IVec2::new(c.x + d.x, c.y)) || !free(IVec2::new(c.x, c.y + d.y)));
-            if seen[i] || !free(n) || cuts {
+            let i = mask.idx(n);
+            if seen[i] || !mask.is_free(i) || mask.cuts_corner(c, d) {
                 continue;
             }
             seen[i] = true;

@@ -1,7 +1,8 @@
 //! The Monte Carlo world generator of section 5.1 (Table 2), with MODEL.md's rejection rules.
 
 use super::{Obstacle, Orbit, WorldSpec};
-use crate::planning::geodesic::{FreeMask, connected_from};
+use crate::planning::geodesic::FreeMask;
+use crate::planning::reach::connected_from;
 use crate::scenario::{Params, Scenario, WorldSource};
 use glam::DVec2;
 use rand::{RngExt, SeedableRng};
