@@ -856,6 +856,53 @@ fn geodesic_field_is_exactly_a_heap_dijkstra() {
 }
 
 #[test]
+fn geodesic_sweeps_equal_dijkstra_in_a_serpentine_and_past_their_cap() {
+    // Walls of overlapping discs with gaps at alternating ends: the shortest paths snake, so the
+    // raster sweeps need many passes. Sweeps to convergence, sweeps capped below that (falling
+    // back to Dijkstra) and Dijkstra alone must all equal the heap Dijkstra bit for bit.
+    let (w, h) = (120u32, 90u32);
+    let mut obstacles = Vec::new();
+    for (k, y) in [15.0, 35.0, 55.0, 75.0].into_iter().enumerate() {
+        let (x0, x1) = if k % 2 == 0 {
+            (0.0, 95.0)
+        } else {
+            (25.0, 120.0)
+        };
+        let mut x = x0;
+        while x <= x1 {
+            obstacles.push(Obstacle {
+                centre: DVec2::new(x, y),
+                radius: 3.0,
+            });
+            x += 4.0;
+        }
+    }
+    let airports = vec![DVec2::new(2.5, 2.5)];
+    let world = empty_world(w, h, airports.clone(), obstacles);
+    let reference = GeodesicField::with_max_sweeps(&world, 2.0, 0);
+    let want = heap_geodesic(&reference, &airports);
+    for max_sweeps in [0, 1, 3, 64, 1000] {
+        let g = GeodesicField::with_max_sweeps(&world, 2.0, max_sweeps);
+        let differing = g
+            .dist
+            .iter()
+            .zip(&want)
+            .filter(|(a, b)| a.to_bits() != b.to_bits())
+            .count();
+        assert_eq!(
+            differing, 0,
+            "cells differing with at most {max_sweeps} sweeps"
+        );
+    }
+    // The snake is real: the far corner is much further than it looks.
+    let far = reference.at(IVec2::new(119, 89));
+    assert!(
+        far > 2.0 * octile(IVec2::new(119, 89), IVec2::new(2, 2)),
+        "G = {far}"
+    );
+}
+
+#[test]
 fn geodesic_goes_around_an_obstacle_and_descent_reaches_the_airport() {
     let (w, h) = (60u32, 60u32);
     let airport = DVec2::new(0.5, 0.5);

@@ -18,6 +18,8 @@ const ORTHO: u64 = 1000;
 const DIAG: u64 = 1414; // sqrt(2) * 1000, rounded: relative error 1.5e-4
 /// The most a single step can cost.
 const MAX_STEP: u64 = DIAG * BLOCKED_FACTOR;
+/// Raster sweeps tried before Dijkstra (`sweeps.rs`).
+const MAX_SWEEPS: usize = 64;
 
 /// The 8 neighbour offsets, counter-clockwise from +x.
 pub const NEIGHBOURS: [IVec2; 8] = [
@@ -150,88 +152,39 @@ pub struct GeodesicField {
 impl GeodesicField {
     /// Shortest paths from every airport cell over the whole map (once per world).
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
+        Self::with_max_sweeps(world, r_safe, MAX_SWEEPS)
+    }
+
+    /// [`GeodesicField::new`] with at most `max_sweeps` raster sweeps before falling back to
+    /// Dijkstra (0: Dijkstra only). Both give the same distances bit for bit; only the time
+    /// differs. For tests and benchmarks.
+    pub fn with_max_sweeps(world: &WorldSpec, r_safe: f64, max_sweeps: usize) -> Self {
         let mask = FreeMask::new(world, r_safe);
-        let (w, h) = (mask.width as usize, mask.height as usize);
-        let n = mask.len();
-        // Dial's bucket queue: integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1
-        // buckets indexed by distance holds every open cell; distances are exactly Dijkstra's
-        // (the order cells leave a bucket in cannot change them). Costs fit u32: the straight
-        // path to an airport, detoured around cut corners, costs at most 2 x ORTHO x
-        // BLOCKED_FACTOR = 20,000 per cell of max(Lx, Ly) <= 100,000 (the scenario bound).
-        let ring = MAX_STEP as usize + 1;
-        let mut best = crate::maps::pages::filled(n, u32::MAX);
-        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
-        let mut open = 0usize;
+        let mut sources: Vec<usize> = Vec::new();
         for a in &world.airports {
-            if let Some(i) = mask.index_of(*a).filter(|&i| best[i] != 0) {
-                best[i] = 0;
-                buckets[0].push(i as u32);
-                open += 1;
+            if let Some(i) = mask.index_of(*a).filter(|i| !sources.contains(i)) {
+                sources.push(i);
             }
         }
-        // Per move: index offset, length, and for a diagonal the two cells whose corner it cuts.
-        let wi = w as isize;
-        let moves = NEIGHBOURS.map(|d| {
-            let diag = d.x != 0 && d.y != 0;
-            let len = if diag { DIAG } else { ORTHO } as u32;
-            (
-                d.y as isize * wi + d.x as isize,
-                len,
-                diag,
-                d.x as isize,
-                d.y as isize * wi,
-            )
-        });
-        let (mut d, mut slot) = (0u32, 0usize);
-        while open > 0 {
-            while let Some(i) = buckets[slot].pop() {
-                open -= 1;
-                let i = i as usize;
-                if best[i] != d {
-                    continue; // superseded by a shorter path
-                }
-                let (x, y) = (i as u32 % w as u32, i as u32 / w as u32);
-                let interior = x > 0 && y > 0 && (x as usize) + 1 < w && (y as usize) + 1 < h;
-                let here_free = mask.is_free(i);
-                for (k, &(off, len, diag, ox, oy)) in moves.iter().enumerate() {
-                    if !interior && !mask.in_map(IVec2::new(x as i32, y as i32) + NEIGHBOURS[k]) {
-                        continue;
-                    }
-                    let j = (i as isize + off) as usize;
-                    let both_free = here_free && mask.is_free(j);
-                    if both_free
-                        && diag
-                        && (!mask.is_free((i as isize + ox) as usize)
-                            || !mask.is_free((i as isize + oy) as usize))
-                    {
-                        continue; // cuts the corner of a blocked cell
-                    }
-                    let cost = if both_free {
-                        len
-                    } else {
-                        len * BLOCKED_FACTOR as u32
-                    };
-                    let nd = d + cost;
-                    if nd < best[j] {
-                        best[j] = nd;
-                        let s = slot + cost as usize;
-                        buckets[if s >= ring { s - ring } else { s }].push(j as u32);
-                        open += 1;
-                    }
-                }
-            }
-            d += 1;
-            slot = if slot + 1 == ring { 0 } else { slot + 1 };
-        }
-        let mut dist = crate::maps::pages::filled(n, 0.0f32);
-        for (g, &b) in dist.iter_mut().zip(&best) {
-            let b = if b == u32::MAX {
-                u64::MAX
-            } else {
-                u64::from(b)
-            };
-            *g = (b as f64 / SCALE) as f32;
-        }
+        let best = super::sweeps::sweep_costs(&mask, &sources, max_sweeps)
+            .unwrap_or_else(|| dial_costs(&mask, &sources));
+        // In place (the same allocation: u32 and f32 have one layout), in vector lanes.
+        let dist: Vec<f32> = crate::maps::lanes::wide(
+            #[inline(always)]
+            || {
+                best.into_iter()
+                    .map(|b| {
+                        // Unreachable (no airport on the map): u64::MAX, as it always was.
+                        let b = if b == u32::MAX {
+                            u64::MAX
+                        } else {
+                            u64::from(b)
+                        };
+                        (b as f64 / SCALE) as f32
+                    })
+                    .collect()
+            },
+        );
         Self {
             width: mask.width,
             height: mask.height,
@@ -278,4 +231,80 @@ impl GeodesicField {
         }
         best.map(|(_, d)| d)
     }
+}
+
+/// Dijkstra's integer costs from `sources` (u32::MAX where unreachable), with Dial's bucket
+/// queue: the fallback when the raster sweeps of `sweeps.rs` need too many passes.
+pub(super) fn dial_costs(mask: &FreeMask, sources: &[usize]) -> Vec<u32> {
+    let (w, h) = (mask.width as usize, mask.height as usize);
+    let n = mask.len();
+    // Integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1 buckets indexed by distance
+    // holds every open cell; distances are exactly Dijkstra's (the order cells leave a bucket in
+    // cannot change them). Costs fit u32: the straight path to an airport, detoured around cut
+    // corners, costs at most 2 x ORTHO x BLOCKED_FACTOR = 20,000 per cell of max(Lx, Ly) <=
+    // 100,000 (the scenario bound).
+    let ring = MAX_STEP as usize + 1;
+    let mut best = crate::maps::pages::filled(n, u32::MAX);
+    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
+    let mut open = 0usize;
+    for &i in sources {
+        best[i] = 0;
+        buckets[0].push(i as u32);
+        open += 1;
+    }
+    // Per move: index offset, length, and for a diagonal the two cells whose corner it cuts.
+    let wi = w as isize;
+    let moves = NEIGHBOURS.map(|d| {
+        let diag = d.x != 0 && d.y != 0;
+        let len = if diag { DIAG } else { ORTHO } as u32;
+        (
+            d.y as isize * wi + d.x as isize,
+            len,
+            diag,
+            d.x as isize,
+            d.y as isize * wi,
+        )
+    });
+    let (mut d, mut slot) = (0u32, 0usize);
+    while open > 0 {
+        while let Some(i) = buckets[slot].pop() {
+            open -= 1;
+            let i = i as usize;
+            if best[i] != d {
+                continue; // superseded by a shorter path
+            }
+            let (x, y) = (i as u32 % w as u32, i as u32 / w as u32);
+            let interior = x > 0 && y > 0 && (x as usize) + 1 < w && (y as usize) + 1 < h;
+            let here_free = mask.is_free(i);
+            for (k, &(off, len, diag, ox, oy)) in moves.iter().enumerate() {
+                if !interior && !mask.in_map(IVec2::new(x as i32, y as i32) + NEIGHBOURS[k]) {
+                    continue;
+                }
+                let j = (i as isize + off) as usize;
+                let both_free = here_free && mask.is_free(j);
+                if both_free
+                    && diag
+                    && (!mask.is_free((i as isize + ox) as usize)
+                        || !mask.is_free((i as isize + oy) as usize))
+                {
+                    continue; // cuts the corner of a blocked cell
+                }
+                let cost = if both_free {
+                    len
+                } else {
+                    len * BLOCKED_FACTOR as u32
+                };
+                let nd = d + cost;
+                if nd < best[j] {
+                    best[j] = nd;
+                    let s = slot + cost as usize;
+                    buckets[if s >= ring { s - ring } else { s }].push(j as u32);
+                    open += 1;
+                }
+            }
+        }
+        d += 1;
+        slot = if slot + 1 == ring { 0 } else { slot + 1 };
+    }
+    best
 }

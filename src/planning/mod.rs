@@ -7,3 +7,4 @@ pub mod forces;
 pub mod geodesic;
 pub mod moves;
 pub mod reach;
+mod sweeps;
