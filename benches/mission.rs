@@ -18,18 +18,16 @@ fn paper() -> Scenario {
     parse_scenario(include_str!("../scenarios/paper.ron"), "paper.ron".as_ref()).expect("valid")
 }
 
-/// A ready App flying `m` on `prepared`, recording nothing (its prior computed first).
+/// A ready App flying `m` on `prepared`, recording `recording` (its prior computed first).
 fn mission_app(
     prepared: &std::sync::Arc<PreparedWorld>,
     m: &'static dyn PriorMethod,
+    recording: Recording,
 ) -> bevy_app::App {
     let _ = prepared.prior(m);
     let mut app = bevy_app::App::new();
     app.add_plugins(
-        SwarmSearchPlugin::from_prepared(prepared.clone(), m).with_recording(Recording {
-            steps: false,
-            tracks: false,
-        }),
+        SwarmSearchPlugin::from_prepared(prepared.clone(), m).with_recording(recording),
     );
     app.finish();
     app.cleanup();
@@ -49,8 +47,8 @@ fn parts(c: &mut Criterion) {
         &prepared,
         &Mtpm,
         Recording {
-            steps: false,
             tracks: true,
+            ..Recording::NOTHING
         },
     );
     let discs: Vec<(u32, i32, i32)> = flown
@@ -103,31 +101,40 @@ fn parts(c: &mut Criterion) {
         )
     });
     let prior = prepared.prior(&Mtpm);
-    sg.bench_function("update (P, Aco, coverage, a mission's discs)", |bch| {
-        bch.iter_batched_ref(
-            || {
-                (
-                    ProbabilityMap::new(p.width, p.height, prior.as_ref().clone()),
-                    PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise),
-                    CoverageMap::new(cells),
-                )
-            },
-            |(prob, aco, cov)| {
-                for &(k, x, y) in &discs {
-                    sense_disc(
-                        &kernel,
-                        p.width,
-                        p.height,
-                        (prob, aco, cov),
-                        IVec2::new(x, y),
-                        k,
-                    );
-                }
-                black_box(prob.sum)
-            },
-            BatchSize::LargeInput,
-        )
-    });
+    // With the running sum behind r_TPM (an exp per searched cell above the negligible share;
+    // what a recorded mission does) and without it (a batch's unrecorded worlds).
+    for (name, track) in [
+        ("update (P, Aco, coverage, a mission's discs)", true),
+        ("update without the r_TPM running sum", false),
+    ] {
+        sg.bench_function(name, |bch| {
+            bch.iter_batched_ref(
+                || {
+                    let mut prob = ProbabilityMap::new(p.width, p.height, prior.as_ref().clone());
+                    prob.track_sum(track);
+                    (
+                        prob,
+                        PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise),
+                        CoverageMap::new(cells),
+                    )
+                },
+                |(prob, aco, cov)| {
+                    for &(k, x, y) in &discs {
+                        sense_disc(
+                            &kernel,
+                            p.width,
+                            p.height,
+                            (prob, aco, cov),
+                            IVec2::new(x, y),
+                            k,
+                        );
+                    }
+                    black_box(prob.log_p[500_500] + prob.sum as f32)
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
     sg.finish();
 
     let mut g = c.benchmark_group("parts");
@@ -157,13 +164,26 @@ fn missions(c: &mut Criterion) {
     let prepared = PreparedWorld::new(&s, 7).expect("world");
     let mut g = c.benchmark_group("mission");
     g.measurement_time(Duration::from_secs(10)).sample_size(10);
-    for m in [&Mtpm as &dyn PriorMethod, &Tpm] {
-        // The stepping alone: world, maps and App built outside the timing.
+    // The stepping alone (world, maps and App built outside the timing), recording nothing as
+    // a batch's worlds do, and for MTPM also with r_TPM kept each step as a recorded run does.
+    let cases = [
+        (&Mtpm as &dyn PriorMethod, Recording::NOTHING, ""),
+        (&Tpm, Recording::NOTHING, ""),
+        (
+            &Mtpm,
+            Recording {
+                search_rate_each_step: true,
+                ..Recording::NOTHING
+            },
+            ", r_TPM each step",
+        ),
+    ];
+    for (m, recording, what) in cases {
         g.bench_function(
-            format!("paper mission {} (stepping only)", m.name()),
+            format!("paper mission {} (stepping only{what})", m.name()),
             |bch| {
                 bch.iter_batched(
-                    || mission_app(&prepared, m),
+                    || mission_app(&prepared, m, recording),
                     |mut app| {
                         while app.world().resource::<Mission>().ended.is_none() {
                             app.update();
@@ -180,18 +200,7 @@ fn missions(c: &mut Criterion) {
         |bch| {
             bch.iter(|| {
                 let w = PreparedWorld::new(&s, 7).expect("world");
-                black_box(
-                    run_mission(
-                        &w,
-                        &Mtpm,
-                        Recording {
-                            steps: false,
-                            tracks: false,
-                        },
-                    )
-                    .summary
-                    .captured,
-                )
+                black_box(run_mission(&w, &Mtpm, Recording::NOTHING).summary.captured)
             })
         },
     );
@@ -242,7 +251,7 @@ fn scaling(c: &mut Criterion) {
         // 200 steps of 4 UAVs from take-off, the App built outside the timing.
         g.bench_function(format!("200 steps, {name}"), |bch| {
             bch.iter_batched(
-                || mission_app(&prepared, &Mtpm),
+                || mission_app(&prepared, &Mtpm, Recording::NOTHING),
                 |mut app| {
                     for _ in 0..200 {
                         app.update();

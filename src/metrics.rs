@@ -13,6 +13,21 @@ pub struct Recording {
     pub steps: bool,
     /// One [`TrackRow`] per UAV per step.
     pub tracks: bool,
+    /// Keep r_TPM (eq. 17) current after every step, from a running sum that costs an exp per
+    /// searched cell above the negligible share: about a third of a mission's sensing. Without
+    /// it, [`StepMetrics::tpm_search_rate`] is NaN until the step the mission ends. Either way
+    /// the last step's value (and so a run's summary) is computed exactly from the map, and the
+    /// mission flies the same: no decision reads r_TPM.
+    pub search_rate_each_step: bool,
+}
+
+impl Recording {
+    /// Keep nothing per step: what a batch records of the worlds it does not write out.
+    pub const NOTHING: Self = Self {
+        steps: false,
+        tracks: false,
+        search_rate_each_step: false,
+    };
 }
 
 impl Default for Recording {
@@ -20,6 +35,7 @@ impl Default for Recording {
         Self {
             steps: true,
             tracks: true,
+            search_rate_each_step: true,
         }
     }
 }
@@ -31,7 +47,8 @@ pub struct StepMetrics {
     pub k: u32,
     /// r_cov, eq. (16).
     pub coverage: f64,
-    /// r_TPM, eq. (17).
+    /// r_TPM, eq. (17): from the running sum, or NaN without
+    /// [`Recording::search_rate_each_step`]; exact from the map on the step the mission ends.
     pub tpm_search_rate: f64,
     /// Targets captured so far.
     pub captured: u32,

@@ -179,7 +179,9 @@ impl Plugin for SwarmSearchPlugin {
         if p.scoring == crate::scenario::Scoring::Crescent {
             world.insert_resource(Crescents::new(p.r_uav));
         }
-        world.insert_resource(ProbabilityMap::new(spec.width, spec.height, prior));
+        let mut prob = ProbabilityMap::new(spec.width, spec.height, prior);
+        prob.track_sum(self.recording.search_rate_each_step);
+        world.insert_resource(prob);
         world.insert_resource(PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise));
         world.insert_resource(CoverageMap::new(cells));
         world.insert_resource(StepMetrics::default());

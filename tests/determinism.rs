@@ -140,10 +140,7 @@ fn wide_and_baseline_vector_lanes_give_the_same_bits() {
     // The hot loops run in AVX2 lanes where the CPU has them (src/maps/lanes.rs); forcing the
     // baseline lanes must change nothing: the priors, every step's metrics, every track point.
     let s = load_scenario(&manifest("scenarios/paper.ron")).unwrap();
-    let recording = Recording {
-        steps: true,
-        tracks: true,
-    };
+    let recording = Recording::default();
     let run = |baseline: bool| {
         swarmsearch::maps::lanes::set_baseline_only(baseline);
         let w = PreparedWorld::new(&s, 3).unwrap();
@@ -169,4 +166,47 @@ fn wide_and_baseline_vector_lanes_give_the_same_bits() {
         assert!(pw == pb, "the prior differs between vector widths");
         assert!(rw == rb, "the mission differs between vector widths");
     }
+}
+
+#[test]
+fn keeping_r_tpm_each_step_changes_nothing_but_the_per_step_series() {
+    // A batch's unrecorded worlds keep no running sum behind r_TPM: the mission must fly the
+    // same, end with the same exactly computed r_TPM, and only its per-step r_TPM be NaN.
+    let s = load_scenario(&manifest("scenarios/paper.ron")).unwrap();
+    let w = PreparedWorld::new(&s, 5).unwrap();
+    let kept = comparable(run_mission(
+        &w,
+        &swarmsearch::methods::Tpm,
+        Recording::default(),
+    ));
+    let bare = comparable(run_mission(
+        &w,
+        &swarmsearch::methods::Tpm,
+        Recording {
+            search_rate_each_step: false,
+            ..Recording::default()
+        },
+    ));
+    assert_eq!(format!("{:?}", kept.summary), format!("{:?}", bare.summary));
+    assert_eq!(kept.record.tracks, bare.record.tracks);
+    let (k, b) = (&kept.record.steps, &bare.record.steps);
+    assert_eq!(k.len(), b.len());
+    let n = k.len();
+    for (x, y) in k.iter().zip(b) {
+        assert_eq!((x.k, x.coverage, x.captured), (y.k, y.coverage, y.captured));
+    }
+    assert!(b[..n - 1].iter().all(|r| r.tpm_search_rate.is_nan()));
+    assert!(k.iter().all(|r| r.tpm_search_rate.is_finite()));
+    let exact = b[n - 1].tpm_search_rate;
+    assert_eq!(k[n - 1].tpm_search_rate.to_bits(), exact.to_bits());
+    assert_eq!(kept.summary.tpm_search_rate.to_bits(), exact.to_bits());
+    // The running sum ends close to the exact value (the last step searches nothing: every
+    // UAV has landed) and well inside the worst-case bound of its cut-off.
+    assert_eq!(k[n - 1].flying, 0);
+    let drift = (k[n - 2].tpm_search_rate - exact).abs();
+    assert!(
+        drift < 1e-5,
+        "running r_TPM drifted {drift} from the exact value"
+    );
+    assert!(exact > 0.1, "the mission searched: r_TPM {exact}");
 }

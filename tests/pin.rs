@@ -21,14 +21,7 @@ fn paper_world_7_is_pinned() {
     let prepared = PreparedWorld::new(&s, 7).unwrap();
     let mut got = Vec::new();
     for m in [&Mtpm as &dyn PriorMethod, &Tpm] {
-        let out = run_mission(
-            &prepared,
-            m,
-            Recording {
-                steps: true,
-                tracks: true,
-            },
-        );
+        let out = run_mission(&prepared, m, Recording::default());
         let r = &out.summary;
         got.push(format!(
             "{} k={} captured={} coverage={} r_tpm={:.9} landed={} lost={} incursions={} steps_csv={:016x} tracks_csv={:016x}",
@@ -45,8 +38,8 @@ fn paper_world_7_is_pinned() {
         ));
     }
     let expected = [
-        "mtpm k=1963 captured=4 coverage=0.164693 r_tpm=0.342658281 landed=4 lost=0 incursions=0 steps_csv=ac895151710c3b30 tracks_csv=93f18bb1bf0acc74",
-        "tpm k=1948 captured=6 coverage=0.307576 r_tpm=0.523241069 landed=4 lost=0 incursions=0 steps_csv=c80ddf83ae7fdc27 tracks_csv=d52f13b54dbcfb7e",
+        "mtpm k=1963 captured=4 coverage=0.164693 r_tpm=0.342658720 landed=4 lost=0 incursions=0 steps_csv=4a213df0cf5eec91 tracks_csv=93f18bb1bf0acc74",
+        "tpm k=1948 captured=6 coverage=0.307576 r_tpm=0.523242932 landed=4 lost=0 incursions=0 steps_csv=b3943c3f8cc78dca tracks_csv=d52f13b54dbcfb7e",
     ];
     assert_eq!(got, expected, "the pinned mission changed");
 }

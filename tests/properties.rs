@@ -131,9 +131,9 @@ proptest! {
         let ended = app.world().resource::<Mission>().ended.unwrap();
         prop_assert!(ended.step <= p.max_steps);
         // Same seed, same bytes.
-        let a = run_mission(&prepared, method, Recording { steps: true, tracks: true });
+        let a = run_mission(&prepared, method, Recording::default());
         let again = PreparedWorld::new(&s, s.seed).unwrap();
-        let b = run_mission(&again, method, Recording { steps: true, tracks: true });
+        let b = run_mission(&again, method, Recording::default());
         let bytes = |o: &swarmsearch::runner::MissionOutput| (
             swarmsearch::output::csv_bytes(&o.record.steps),
             swarmsearch::output::csv_bytes(&o.record.tracks),

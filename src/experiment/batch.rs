@@ -258,6 +258,7 @@ pub fn run_batch_with(
                 let recording = Recording {
                     steps: keep,
                     tracks: spec.example && w == 0,
+                    search_rate_each_step: keep,
                 };
                 let mut results = Vec::new();
                 for m in spec.methods.iter().filter(|m| !skip(w, m.name())) {

@@ -319,12 +319,16 @@ pub struct ProbabilityMap {
     pub height: u32,
     /// ln P per cell, row-major.
     pub log_p: Vec<f32>,
-    /// Sum of P now, kept incrementally.
+    /// Sum of P now, kept incrementally while [`Self::tracks_sum`] (stale otherwise).
     pub sum: f64,
     /// Sum of P at k = 0.
     pub sum0: f64,
-    /// ln P below which a cell is left out of the running sum.
+    /// ln P below which a cell is left out of the running sum (and of [`Self::disc_mass`]).
     negligible: f32,
+    /// ln P below which a searched cell's loss is added to the running sum: `negligible` while
+    /// the sum is tracked, +inf when it is not (no search then runs an exp).
+    sum_floor: f32,
+    tracking: bool,
 }
 
 impl ProbabilityMap {
@@ -346,7 +350,22 @@ impl ProbabilityMap {
             sum: sum0,
             sum0,
             negligible,
+            sum_floor: negligible,
+            tracking: true,
         }
+    }
+
+    /// Keep the running sum behind r_TPM after every search (`true`, the default), or leave it
+    /// (`false`): a search then only adds ln f, with no exp per cell, and r_TPM is known only
+    /// from [`Self::exact_search_rate`]. Decisions never read the sum, so missions fly the same.
+    pub fn track_sum(&mut self, on: bool) {
+        self.tracking = on;
+        self.sum_floor = if on { self.negligible } else { f32::INFINITY };
+    }
+
+    /// Whether the running sum is kept (see [`Self::track_sum`]).
+    pub fn tracks_sum(&self) -> bool {
+        self.tracking
     }
 
     /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
@@ -360,7 +379,7 @@ impl ProbabilityMap {
     pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
         let n = log_f.len();
         let cells = &mut self.log_p[start..start + n];
-        let neg = self.negligible;
+        let neg = self.sum_floor;
         let mut acc = [0.0f32; LANES];
         // The span's largest ln P, in lanes: most spans of a search are wholly negligible.
         let mut top = [f32::NEG_INFINITY; LANES];
@@ -419,10 +438,28 @@ impl ProbabilityMap {
         (mass, centroid)
     }
 
-    /// r_TPM, eq. (17): 1 - sum P(k) / sum P(0).
+    /// r_TPM, eq. (17): 1 - sum P(k) / sum P(0), from the running sum (cells below the
+    /// negligible share left out, exps in f32: see `NEGLIGIBLE_SHARE` for how far it may drift from
+    /// [`Self::exact_search_rate`]). NaN when the sum is not tracked.
     pub fn search_rate(&self) -> f64 {
-        if self.sum0 > 0.0 {
+        if !self.tracks_sum() {
+            f64::NAN
+        } else if self.sum0 > 0.0 {
             1.0 - self.sum / self.sum0
+        } else {
+            0.0
+        }
+    }
+
+    /// r_TPM, eq. (17), from the whole map: sum P(k) summed afresh in cell order with libm's exp,
+    /// as sum P(0) was. One pass over the map: for the end of a mission.
+    pub fn exact_search_rate(&self) -> f64 {
+        if self.sum0 > 0.0 {
+            let sum = super::lanes::wide(
+                #[inline(always)]
+                || total_probability(&self.log_p),
+            );
+            1.0 - sum / self.sum0
         } else {
             0.0
         }

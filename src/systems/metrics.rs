@@ -47,7 +47,11 @@ pub fn record(
     *m = StepMetrics {
         k,
         coverage: cov.rate(),
-        tpm_search_rate: prob.search_rate(),
+        tpm_search_rate: if mission.ended.is_some() {
+            prob.exact_search_rate()
+        } else {
+            prob.search_rate()
+        },
         captured: targets.iter().filter(|t| t.captured.is_some()).count() as u32,
         min_obstacle_distance: min_obs.is_finite().then_some(min_obs),
         min_uav_distance: min_uav.is_finite().then_some(min_uav),
