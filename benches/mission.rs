@@ -186,7 +186,7 @@ fn missions(c: &mut Criterion) {
                     || mission_app(&prepared, m, recording),
                     |mut app| {
                         while app.world().resource::<Mission>().ended.is_none() {
-                            app.update();
+                            app.world_mut().run_schedule(SwarmStep); // as the runner steps
                         }
                         app
                     },
@@ -254,7 +254,7 @@ fn scaling(c: &mut Criterion) {
                 || mission_app(&prepared, &Mtpm, Recording::NOTHING),
                 |mut app| {
                     for _ in 0..200 {
-                        app.update();
+                        app.world_mut().run_schedule(SwarmStep); // as the runner steps
                     }
                     app
                 },

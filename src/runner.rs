@@ -77,8 +77,13 @@ pub fn run_mission(
     );
     app.finish();
     app.cleanup();
-    while app.world().resource::<Mission>().ended.is_none() {
-        app.update();
+    // The step schedule itself, not `app.update()`: nothing of the mission runs in the App's
+    // main schedules (the plugin's only system there is the one that runs this schedule), and
+    // their empty passes cost 2.8 us a step, 6 ms a paper mission. The messages the mission
+    // writes (captures, returns, landings, its end: a few dozen) are kept rather than rotated.
+    let world = app.world_mut();
+    while world.resource::<Mission>().ended.is_none() {
+        world.run_schedule(crate::plugin::SwarmStep);
     }
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
     let world = app.world_mut();

@@ -139,11 +139,16 @@ fn host_counts_match_the_recorder() {
     assert_eq!(s.steps_with_news, 7);
     assert_eq!(s.late, 0);
 
-    // And the mission equals the library runner's on the same world.
+    // And the mission equals the library runner's on the same world (which runs the step
+    // schedule directly rather than through app.update()): every step's metrics, every track
+    // point, every event.
     let prepared = PreparedWorld::new(&scenario, scenario.seed).unwrap();
     let out = run_mission(&prepared, &swarmsearch::methods::Mtpm, Default::default());
     assert_eq!(out.summary.steps, end_step);
     assert_eq!(out.record.captures, rec.captures);
+    assert_eq!(out.record.landings, rec.landings);
+    assert_eq!(out.record.steps, rec.steps);
+    assert_eq!(out.record.tracks, rec.tracks);
 }
 
 #[test]
