@@ -136,36 +136,48 @@ fn library_runs_in_two_threads_agree() {
 }
 
 #[test]
-fn wide_and_baseline_vector_lanes_give_the_same_bits() {
-    // The hot loops run in AVX2 lanes where the CPU has them (src/maps/lanes.rs); forcing the
-    // baseline lanes must change nothing: the priors, every step's metrics, every track point.
+fn every_vector_width_gives_the_same_bits() {
+    // The hot loops run in the widest lanes the CPU has (src/maps/lanes.rs: AVX-512, AVX2 or the
+    // baseline); every width must give the same geodesic field, priors, step metrics and tracks.
+    use swarmsearch::maps::lanes::{Lanes, set_max_lanes};
     let s = load_scenario(&manifest("scenarios/paper.ron")).unwrap();
     let recording = Recording::default();
-    let run = |baseline: bool| {
-        swarmsearch::maps::lanes::set_baseline_only(baseline);
+    let run = |lanes: Lanes| {
+        set_max_lanes(lanes);
         let w = PreparedWorld::new(&s, 3).unwrap();
-        let out: Vec<_> = [
-            &swarmsearch::methods::Mtpm as &dyn swarmsearch::methods::PriorMethod,
-            &swarmsearch::methods::Tpm,
-        ]
-        .into_iter()
-        .map(|m| {
-            let prior: Vec<u32> = w.prior(m).iter().map(|v| v.to_bits()).collect();
-            let o = comparable(run_mission(&w, m, recording));
-            (
-                prior,
-                format!("{:?} {:?} {:?}", o.summary, o.record.steps, o.record.tracks),
-            )
-        })
-        .collect();
-        swarmsearch::maps::lanes::set_baseline_only(false);
-        out
+        let field: Vec<u32> = w
+            .geodesic
+            .as_ref()
+            .unwrap()
+            .dist
+            .iter()
+            .map(|v| v.to_bits())
+            .collect();
+        let out: Vec<_> = swarmsearch::methods::METHODS
+            .iter()
+            .map(|&m| {
+                let prior: Vec<u32> = w.prior(m).iter().map(|v| v.to_bits()).collect();
+                let o = comparable(run_mission(&w, m, recording));
+                (
+                    prior,
+                    format!("{:?} {:?} {:?}", o.summary, o.record.steps, o.record.tracks),
+                )
+            })
+            .collect();
+        set_max_lanes(Lanes::Avx512);
+        (field, out)
     };
-    let (wide, base) = (run(false), run(true));
-    for ((pw, rw), (pb, rb)) in wide.iter().zip(&base) {
-        assert!(pw == pb, "the prior differs between vector widths");
-        assert!(rw == rb, "the mission differs between vector widths");
+    let widths = Lanes::available();
+    let reference = run(widths[0]);
+    for &l in &widths[1..] {
+        let (field, out) = run(l);
+        assert!(field == reference.0, "the geodesic field differs in {l:?}");
+        for ((p, r), (pr, rr)) in out.iter().zip(&reference.1) {
+            assert!(p == pr, "a prior differs in {l:?}");
+            assert!(r == rr, "a mission differs in {l:?}");
+        }
     }
+    eprintln!("compared {widths:?}");
 }
 
 #[test]

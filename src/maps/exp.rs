@@ -117,4 +117,30 @@ mod tests {
         exp_in_place(&mut xs);
         assert_eq!(xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want);
     }
+
+    #[test]
+    fn vector_lanes_of_every_width_equal_libm() {
+        // The loops run in AVX-512 or AVX2 lanes where the CPU has them (maps::lanes): each
+        // width's vectorised exp must be libm's bit for bit too.
+        use crate::maps::lanes::{Lanes, wide};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let xs: Vec<f64> = (0..300_000)
+            .map(|i| match i % 3 {
+                0 => rng.random_range(EXP_MIN..=EXP_MAX),
+                1 => rng.random_range(-80.0..=0.0),
+                _ => rng.random_range(-2.0..=2.0),
+            })
+            .collect();
+        let want: Vec<u64> = xs.iter().map(|&x| libm::exp(x).to_bits()).collect();
+        for lanes in Lanes::available() {
+            let mut got = xs.clone();
+            let run = |v: &mut [f64]| wide(|| exp_in_place(v));
+            // Forced width for this call only: the limit is process-wide, so restore it.
+            crate::maps::lanes::set_max_lanes(lanes);
+            run(&mut got);
+            crate::maps::lanes::set_max_lanes(Lanes::Avx512);
+            let bad = got.iter().zip(&want).filter(|(g, w)| g.to_bits() != **w).count();
+            assert_eq!(bad, 0, "{lanes:?}: exps differing from libm");
+        }
+    }
 }
