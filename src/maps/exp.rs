@@ -139,7 +139,11 @@ mod tests {
             crate::maps::lanes::set_max_lanes(lanes);
             run(&mut got);
             crate::maps::lanes::set_max_lanes(Lanes::Avx512);
-            let bad = got.iter().zip(&want).filter(|(g, w)| g.to_bits() != **w).count();
+            let bad = got
+                .iter()
+                .zip(&want)
+                .filter(|(g, w)| g.to_bits() != **w)
+                .count();
             assert_eq!(bad, 0, "{lanes:?}: exps differing from libm");
         }
     }
