@@ -5,6 +5,7 @@ pub mod coverage;
 pub mod exp;
 pub mod kernel;
 pub mod lanes;
+pub mod ln;
 pub mod pages;
 pub mod pheromone;
 pub mod probability;

@@ -19,6 +19,8 @@ const NORM_CUTOFF: f64 = 60.0;
 const LSE_CUTOFF: f64 = 40.0;
 /// Side of the tiles the initial map is computed in, cells.
 const TILE: u32 = 16;
+/// Side of the blocks of tiles whose candidates are found first, cells (a multiple of TILE).
+const SUPER: u32 = 64;
 /// Slack (nats) on the tile bounds, far above their rounding error.
 const TILE_MARGIN: f64 = 1.0;
 /// A cell whose P is below e^-25 (1.4e-11) of the total is left out of the running sum behind
@@ -111,9 +113,7 @@ impl Density {
                 continue;
             };
             row.clear();
-            for x in x0..x1 {
-                row.push(d.log_kernel(x, y));
-            }
+            row.extend((x0..x1).map(|x| d.log_kernel(x, y)));
             exp::exp_in_place(&mut row);
             for v in &row {
                 sum += v;
@@ -220,52 +220,89 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
     // largest *smallest* term of any density there can be neither a cell's maximum nor inside its
     // log-sum-exp, so it is skipped. The cells get exactly the arithmetic of a direct evaluation
     // (max over the densities, then the sum in density order), bit for bit.
+    // Tiles in blocks of SUPER x SUPER cells: a density far below the cut-off over a whole
+    // block (by twice the margin) is below it over each of the block's tiles and never holds a
+    // tile's largest smallest term, so each tile need only bound the block's candidates, and
+    // its active set is the one it would have had from every density.
     let wu = w as usize;
+    let mut cand: Vec<&Density> = Vec::with_capacity(dens.len());
     let mut active: Vec<&Density> = Vec::with_capacity(dens.len());
     let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(dens.len());
     let mut terms = vec![0.0f64; dens.len() * TILE as usize];
     let (mut max, mut sum) = ([0.0f64; TILE as usize], [0.0f64; TILE as usize]);
-    for ty in (0..h).step_by(TILE as usize) {
-        let y1 = (ty + TILE).min(h);
-        for tx in (0..w).step_by(TILE as usize) {
-            let x1 = (tx + TILE).min(w);
-            let n = (x1 - tx) as usize;
+    for sy in (0..h).step_by(SUPER as usize) {
+        let sy1 = (sy + SUPER).min(h);
+        for sx in (0..w).step_by(SUPER as usize) {
+            let sx1 = (sx + SUPER).min(w);
             bounds.clear();
             for d in &dens {
-                bounds.push(d.tile_bounds(tx, x1, ty, y1));
+                bounds.push(d.tile_bounds(sx, sx1, sy, sy1));
             }
             let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
-            active.clear();
-            active.extend(
+            cand.clear();
+            cand.extend(
                 dens.iter()
                     .zip(&bounds)
-                    .filter(|(_, b)| b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - TILE_MARGIN)
+                    .filter(|(_, b)| b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - 2.0 * TILE_MARGIN)
                     .map(|(d, _)| d),
             );
-            for y in ty..y1 {
-                let t = &mut terms[..active.len() * n];
-                for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
-                    d.log_terms(tx, y, row);
-                }
-                let (max, sum) = (&mut max[..n], &mut sum[..n]);
-                max.fill(f64::NEG_INFINITY);
-                for row in t.chunks_exact(n) {
-                    for (m, v) in max.iter_mut().zip(row) {
-                        *m = m.max(*v);
+            for ty in (sy..sy1).step_by(TILE as usize) {
+                let y1 = (ty + TILE).min(sy1);
+                for tx in (sx..sx1).step_by(TILE as usize) {
+                    let x1 = (tx + TILE).min(sx1);
+                    let n = (x1 - tx) as usize;
+                    bounds.clear();
+                    for d in &cand {
+                        bounds.push(d.tile_bounds(tx, x1, ty, y1));
                     }
-                }
-                sum.fill(0.0);
-                // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
-                // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
-                for row in t.chunks_exact(n) {
-                    for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
-                        let e = exp::exp(*v - *m);
-                        *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
+                    let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
+                    active.clear();
+                    active.extend(
+                        cand.iter()
+                            .zip(&bounds)
+                            .filter(|(_, b)| {
+                                b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - TILE_MARGIN
+                            })
+                            .map(|(d, _)| *d),
+                    );
+                    for y in ty..y1 {
+                        let t = &mut terms[..active.len() * n];
+                        for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
+                            d.log_terms(tx, y, row);
+                        }
+                        let (max, sum) = (&mut max[..n], &mut sum[..n]);
+                        max.fill(f64::NEG_INFINITY);
+                        for row in t.chunks_exact(n) {
+                            for (m, v) in max.iter_mut().zip(row) {
+                                *m = m.max(*v);
+                            }
+                        }
+                        sum.fill(0.0);
+                        // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
+                        // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
+                        // A density whose every term in this row is skipped adds only +0s: its exps are
+                        // not computed at all (the tile's bounds admit densities up to a tile's spread
+                        // below the cut-off; per row, most of those fall out).
+                        for row in t.chunks_exact(n) {
+                            let counts = row
+                                .iter()
+                                .zip(max.iter())
+                                .fold(false, |any, (v, m)| any | (*v > *m - LSE_CUTOFF));
+                            if !counts {
+                                continue;
+                            }
+                            for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
+                                let e = exp::exp(*v - *m);
+                                *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
+                            }
+                        }
+                        // ln of the sums in vector lanes, libm's bit for bit (maps/ln.rs).
+                        super::ln::ln_in_place(sum);
+                        let cells = &mut out[y as usize * wu + tx as usize..][..n];
+                        for ((cell, m), l) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
+                            *cell = (*m + *l - log_n) as f32;
+                        }
                     }
-                }
-                let cells = &mut out[y as usize * wu + tx as usize..][..n];
-                for ((cell, m), s) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
-                    *cell = (*m + libm::log(*s) - log_n) as f32;
                 }
             }
         }
