@@ -234,37 +234,15 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
         let sy1 = (sy + SUPER).min(h);
         for sx in (0..w).step_by(SUPER as usize) {
             let sx1 = (sx + SUPER).min(w);
-            bounds.clear();
-            for d in &dens {
-                bounds.push(d.tile_bounds(sx, sx1, sy, sy1));
-            }
-            let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
-            cand.clear();
-            cand.extend(
-                dens.iter()
-                    .zip(&bounds)
-                    .filter(|(_, b)| b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - 2.0 * TILE_MARGIN)
-                    .map(|(d, _)| d),
-            );
+            let all = dens.iter();
+            admit(all, (sx, sx1, sy, sy1), 2.0, &mut bounds, &mut cand);
             for ty in (sy..sy1).step_by(TILE as usize) {
                 let y1 = (ty + TILE).min(sy1);
                 for tx in (sx..sx1).step_by(TILE as usize) {
                     let x1 = (tx + TILE).min(sx1);
                     let n = (x1 - tx) as usize;
-                    bounds.clear();
-                    for d in &cand {
-                        bounds.push(d.tile_bounds(tx, x1, ty, y1));
-                    }
-                    let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
-                    active.clear();
-                    active.extend(
-                        cand.iter()
-                            .zip(&bounds)
-                            .filter(|(_, b)| {
-                                b.1.is_nan() || b.1 >= floor - LSE_CUTOFF - TILE_MARGIN
-                            })
-                            .map(|(d, _)| *d),
-                    );
+                    let block = cand.iter().copied();
+                    admit(block, (tx, x1, ty, y1), 1.0, &mut bounds, &mut active);
                     for y in ty..y1 {
                         let t = &mut terms[..active.len() * n];
                         for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
@@ -308,6 +286,30 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
         }
     }
     out
+}
+
+/// Into `out`, in order, the densities of `from` that can matter somewhere in the cells
+/// `x0..x1` x `y0..y1` (`area`): those whose largest term there is within LSE_CUTOFF, plus
+/// `margins` x TILE_MARGIN of slack, of the largest smallest term of any of them (and any whose
+/// bounds are NaN). `bounds` is scratch.
+#[inline(always)]
+fn admit<'a>(
+    from: impl Iterator<Item = &'a Density> + Clone,
+    (x0, x1, y0, y1): (u32, u32, u32, u32),
+    margins: f64,
+    bounds: &mut Vec<(f64, f64)>,
+    out: &mut Vec<&'a Density>,
+) {
+    bounds.clear();
+    bounds.extend(from.clone().map(|d| d.tile_bounds(x0, x1, y0, y1)));
+    let floor = bounds.iter().map(|b| b.0).fold(f64::NEG_INFINITY, f64::max);
+    let cut = floor - LSE_CUTOFF - margins * TILE_MARGIN;
+    out.clear();
+    out.extend(
+        from.zip(bounds.iter())
+            .filter(|(_, b)| b.1.is_nan() || b.1 >= cut)
+            .map(|(d, _)| d),
+    );
 }
 
 /// The paper's letter: linear densities with their continuous constant, normalised by their
