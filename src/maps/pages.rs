@@ -2,7 +2,7 @@
 //!
 //! A sensor disc touches 2 R_uav + 1 rows of each map, and on a wide map every row lies on its
 //! own 4 KiB page: a step of 64 UAVs on a 10000-wide map touches some 19,000 pages per map, far
-//! more than the TLB holds, and the Dijkstra of the geodesic field jumps across the whole map.
+//! more than the TLB holds, and the geodesic field's sweeps run over the whole map.
 //! On Linux the per-cell arrays (maps, field, masks) are therefore allocated with
 //! `madvise(MADV_HUGEPAGE)` before they are first written, so transparent huge pages (2 MiB,
 //! when the kernel's setting is `madvise` or `always`) back them. Elsewhere, or when the kernel
