@@ -58,12 +58,6 @@ pub fn set_max_lanes(lanes: Lanes) {
     LIMIT.store(lanes.min(Lanes::detected()) as u8, Ordering::Relaxed);
 }
 
-/// Run every [`wide`] loop in the baseline lanes from now on (`true`), or in the widest this CPU
-/// has (`false`, the default).
-pub fn set_baseline_only(on: bool) {
-    set_max_lanes(if on { Lanes::Baseline } else { Lanes::Avx512 });
-}
-
 /// The lanes [`wide`] runs in now.
 pub fn active() -> Lanes {
     let mut l = LIMIT.load(Ordering::Relaxed);

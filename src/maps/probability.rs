@@ -364,9 +364,7 @@ pub struct ProbabilityMap {
     pub sum0: f64,
     /// ln P below which a cell is left out of the running sum (and of [`Self::disc_mass`]).
     negligible: f32,
-    /// ln P below which a searched cell's loss is added to the running sum: `negligible` while
-    /// the sum is tracked, +inf when it is not (no search then runs an exp).
-    sum_floor: f32,
+    /// Whether the running sum is kept ([`Self::track_sum`]).
     tracking: bool,
 }
 
@@ -389,7 +387,6 @@ impl ProbabilityMap {
             sum: sum0,
             sum0,
             negligible,
-            sum_floor: negligible,
             tracking: true,
         }
     }
@@ -399,7 +396,6 @@ impl ProbabilityMap {
     /// from [`Self::exact_search_rate`]. Decisions never read the sum, so missions fly the same.
     pub fn track_sum(&mut self, on: bool) {
         self.tracking = on;
-        self.sum_floor = if on { self.negligible } else { f32::INFINITY };
     }
 
     /// Whether the running sum is kept (see [`Self::track_sum`]).
@@ -418,7 +414,12 @@ impl ProbabilityMap {
     pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
         let n = log_f.len();
         let cells = &mut self.log_p[start..start + n];
-        let neg = self.sum_floor;
+        // Without the running sum no cell counts: no block runs an exp.
+        let neg = if self.tracking {
+            self.negligible
+        } else {
+            f32::INFINITY
+        };
         let mut acc = [0.0f32; LANES];
         // The span's largest ln P, in lanes: most spans of a search are wholly negligible.
         let mut top = [f32::NEG_INFINITY; LANES];

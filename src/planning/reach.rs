@@ -177,8 +177,8 @@ fn flood(mask: &FreeMask, seeds: &[usize], seen: &mut [bool]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{Obstacle, WorldSpec};
-    use rand::{RngExt, SeedableRng};
+    use crate::world::WorldSpec;
+    use rand::SeedableRng;
 
     /// The cell-by-cell flood from the cells of `from`: the reference.
     fn reference(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
@@ -206,15 +206,7 @@ mod tests {
             (127, 128, 90),
         ] {
             for _ in 0..6 {
-                let obstacles = (0..n)
-                    .map(|_| Obstacle {
-                        centre: DVec2::new(
-                            rng.random_range(0.0..f64::from(w)),
-                            rng.random_range(0.0..f64::from(h)),
-                        ),
-                        radius: rng.random_range(1.0..8.0),
-                    })
-                    .collect();
+                let obstacles = crate::planning::random_discs(&mut rng, w, h, n);
                 let airports = vec![DVec2::new(0.5, 0.5), DVec2::new(f64::from(w) - 0.5, 4.5)];
                 let world = WorldSpec {
                     width: w,

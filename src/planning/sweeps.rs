@@ -341,7 +341,7 @@ fn scan_left(cur: &mut [u32], fc: &[u8], lo: usize, hi: usize) -> Option<(usize,
 mod tests {
     use super::*;
     use crate::planning::geodesic::dial_costs;
-    use crate::world::{Obstacle, WorldSpec};
+    use crate::world::WorldSpec;
     use glam::DVec2;
     use rand::{RngExt, SeedableRng};
 
@@ -362,12 +362,7 @@ mod tests {
         ] {
             for round in 0..6 {
                 let (fw, fh) = (f64::from(w), f64::from(h));
-                let obstacles = (0..n)
-                    .map(|_| Obstacle {
-                        centre: DVec2::new(rng.random_range(0.0..fw), rng.random_range(0.0..fh)),
-                        radius: rng.random_range(1.0..8.0),
-                    })
-                    .collect();
+                let obstacles = crate::planning::random_discs(&mut rng, w, h, n);
                 let mut airports = vec![DVec2::new(fw - 0.5, fh - 0.5)];
                 for _ in 0..round {
                     airports.push(DVec2::new(
