@@ -414,12 +414,14 @@ impl ProbabilityMap {
     pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
         let n = log_f.len();
         let cells = &mut self.log_p[start..start + n];
-        // Without the running sum no cell counts: no block runs an exp.
-        let neg = if self.tracking {
-            self.negligible
-        } else {
-            f32::INFINITY
-        };
+        if !self.tracking {
+            // Without the running sum no cell counts: ln P += ln f is all there is to do.
+            for (c, lf) in cells.iter_mut().zip(log_f) {
+                *c += lf;
+            }
+            return;
+        }
+        let neg = self.negligible;
         let mut acc = [0.0f32; LANES];
         // The span's largest ln P, in lanes: most spans of a search are wholly negligible.
         let mut top = [f32::NEG_INFINITY; LANES];
