@@ -18,6 +18,11 @@ const P3: f64 = f64::from_bits(0x3f11_566a_af25_de2c);
 const P4: f64 = f64::from_bits(0xbebb_bd41_c5d2_6bf1);
 const P5: f64 = f64::from_bits(0x3e66_3769_72be_a4d0);
 
+/// 1.5 * 2^52: adding and subtracting it rounds |z| < 2^51 to the nearest integer.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+/// 2^52 + 1023: k + BIAS holds the biased exponent of 2^k in its low mantissa bits.
+const BIAS: f64 = 4_503_599_627_371_519.0;
+
 /// Lowest argument for which [`exp`] equals `libm::exp` (below it the argument is clamped).
 pub const EXP_MIN: f64 = -708.0;
 /// Highest argument for which [`exp`] equals `libm::exp`.
@@ -34,15 +39,27 @@ pub const EXP_MAX: f64 = 709.0;
 pub fn exp(x: f64) -> f64 {
     let x = x.clamp(EXP_MIN, EXP_MAX);
     let hx = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
-    let k = (INVLN2 * x + 0.5f64.copysign(x)) as i32;
-    let kf = f64::from(k);
+    // k = trunc(INVLN2 x +- 1/2), as libm's `(int)` cast, but without Rust's saturating float to
+    // integer cast, which LLVM can only do one lane at a time: round to the nearest integer by
+    // adding and subtracting 1.5 * 2^52 (exact for |z| < 2^51; here |z| < 1024), then step one
+    // toward zero where that went past z. NaN stays NaN.
+    let z = INVLN2 * x + 0.5f64.copysign(x);
+    let near = (z + ROUND) - ROUND;
+    let kf = if z >= 0.0 {
+        if near > z { near - 1.0 } else { near }
+    } else if near < z {
+        near + 1.0
+    } else {
+        near
+    };
     let hi = x - kf * LN2HI;
     let lo = kf * LN2LO;
     let r = hi - lo;
     let rr = r * r;
     let c = r - rr * (P1 + rr * (P2 + rr * (P3 + rr * (P4 + rr * P5))));
     let y = 1.0 + (r * c / (2.0 - c) - lo + hi);
-    let scaled = y * f64::from_bits(((0x3ff + k) as u64) << 52);
+    // 2^k: k + 1023 is the low mantissa bits of 2^52 + 1023 + k (exact), shifted to the exponent.
+    let scaled = y * f64::from_bits((kf + BIAS).to_bits() << 52);
     if hx <= 0x3e30_0000 { 1.0 + x } else { scaled }
 }
 
