@@ -332,11 +332,25 @@ fn literal_map(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
 /// `libm::exp`). A cell below e^-708 adds 0 rather than its subnormal e^l: each such term is
 /// below 2^-1022, under half an ulp of any sum above 2^-969, so the total is libm's bit for bit
 /// on any map with some cell above that (every generated map sums to N_T; tests/pin.rs).
+///
+/// A block of cells whose largest term is below 2^-55 of the sum so far is skipped: the sum only
+/// grows, so each of those terms is under half an ulp of the sum it is added to, and adding it
+/// would round back to that sum. The total is the one the plain loop gives, bit for bit. On paper
+/// world 0 this skips 16% of the MTPM prior's blocks and 3.5% of the TPM prior's (most of the
+/// TPM map is within 2^-55 of the total).
 #[inline(always)]
 fn total_probability(log_p: &[f32]) -> f64 {
-    let mut buf = [0.0f64; 256];
+    const BLOCK: usize = 256;
+    let mut buf = [0.0f64; BLOCK];
     let mut sum = 0.0f64;
-    for chunk in log_p.chunks(buf.len()) {
+    for chunk in log_p.chunks(BLOCK) {
+        let top = chunk
+            .iter()
+            .fold(f32::NEG_INFINITY, |m, &l| if l > m { l } else { m });
+        // 2^-55, not 2^-54: room for exp's own rounding (under one ulp).
+        if libm::exp(f64::from(top)) < sum * f64::from_bits(0x3c80_0000_0000_0000) {
+            continue;
+        }
         let b = &mut buf[..chunk.len()];
         for (v, &l) in b.iter_mut().zip(chunk) {
             let x = f64::from(l);
@@ -504,6 +518,61 @@ impl ProbabilityMap {
             1.0 - sum / self.sum0
         } else {
             0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The plain loop `total_probability` must equal: libm's exp of every cell, added in order.
+    fn plain_sum(log_p: &[f32]) -> f64 {
+        let mut sum = 0.0;
+        for &l in log_p {
+            let x = f64::from(l);
+            sum += if x >= exp::EXP_MIN { libm::exp(x) } else { 0.0 };
+        }
+        sum
+    }
+
+    #[test]
+    fn the_total_skips_only_blocks_that_cannot_change_it() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        for case in 0..40 {
+            let n = rng.random_range(1..20_000usize);
+            // Bands of likely cells in a sea of unlikely ones, in random places and widths, so
+            // that blocks fall on both sides of the skip test and near its edge.
+            let sea = rng.random_range(-800.0f32..-20.0);
+            let mut map: Vec<f32> = (0..n).map(|_| sea + rng.random_range(-5.0..5.0)).collect();
+            for _ in 0..rng.random_range(0..6) {
+                let at = rng.random_range(0..n);
+                let width = rng.random_range(1..2_000usize);
+                let peak = rng.random_range(-60.0f32..5.0);
+                for (i, c) in map.iter_mut().enumerate().skip(at).take(width) {
+                    *c = peak - 0.01 * (i - at) as f32;
+                }
+            }
+            if case % 7 == 0 {
+                map[n - 1] = f32::NEG_INFINITY;
+            }
+            let got = super::super::lanes::wide(|| total_probability(&map));
+            assert_eq!(got.to_bits(), plain_sum(&map).to_bits(), "case {case}");
+        }
+    }
+
+    #[test]
+    fn blocks_either_side_of_half_an_ulp_sum_as_the_plain_loop() {
+        // The sum is 1 after the first cell, so half an ulp is 2^-53 = e^-36.74: a block of terms
+        // above it (-36.0 to -36.7) moves the sum at every cell and must not be skipped; the
+        // blocks below it round back to 1 term by term. A skip threshold of 2^-52 of the sum, a
+        // factor of 8 looser than the code's, fails here.
+        for l in [-36.0f32, -36.5, -36.7, -37.4, -37.43, -37.5, -38.2, -40.0] {
+            let mut map = vec![0.0f32];
+            map.extend(std::iter::repeat_n(l, 600));
+            let got = super::super::lanes::wide(|| total_probability(&map));
+            assert_eq!(got.to_bits(), plain_sum(&map).to_bits(), "l = {l}");
         }
     }
 }
