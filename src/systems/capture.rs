@@ -4,19 +4,31 @@ use crate::agents::{Target, TargetId, Uav, UavId, flying_positions};
 use crate::metrics::Recorder;
 use crate::plugin::{Mission, TargetCaptured};
 use crate::scenario::Params;
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 
 /// Capture every target within R_atk of a flying UAV; the lowest UAV index gets the credit.
+#[allow(clippy::too_many_arguments)]
 pub fn capture(
     mission: Res<Mission>,
     p: Res<Params>,
     mut rec: ResMut<Recorder>,
     mut out: MessageWriter<TargetCaptured>,
+    mut uav_order: InIdOrder<UavId>,
+    mut target_order: InIdOrder<TargetId>,
     uavs: Query<(&UavId, &Uav)>,
     mut targets: Query<(&TargetId, &mut Target)>,
 ) {
-    let flying = flying_positions(uavs.iter().sort::<&UavId>());
-    for (tid, mut t) in targets.iter_mut().sort::<&TargetId>() {
+    let flying = flying_positions(
+        uav_order
+            .entities()
+            .iter()
+            .filter_map(|&(_, e)| uavs.get(e).ok()),
+    );
+    for &(_, e) in target_order.entities() {
+        let Ok((tid, mut t)) = targets.get_mut(e) else {
+            continue;
+        };
         if t.captured.is_some() {
             continue;
         }

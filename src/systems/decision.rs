@@ -10,6 +10,7 @@ use crate::planning::decision::{
 };
 use crate::plugin::Mission;
 use crate::scenario::{Params, Scoring};
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 use glam::IVec2;
 use rand::RngExt;
@@ -18,6 +19,7 @@ use rand::RngExt;
 pub const FORCE_EPS: f64 = 1e-12;
 
 /// Choose every flying UAV's move, in UAV index order.
+#[allow(clippy::too_many_arguments)]
 pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
@@ -25,13 +27,23 @@ pub fn decide(
     aco: Res<PheromoneMap>,
     crescents: Option<Res<Crescents>>,
     mut rec: ResMut<Recorder>,
+    mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
     let k = mission.step;
-    let flying = flying_positions(uavs.iter().sort::<&UavId>().map(|(id, u, _, _)| (id, u)));
+    let order = order.entities();
+    let flying = flying_positions(
+        order
+            .iter()
+            .filter_map(|&(_, e)| uavs.get(e).ok())
+            .map(|(id, u, _, _)| (id, u)),
+    );
     let mut others = Vec::with_capacity(flying.len());
     let mut log_w: Vec<f64> = Vec::with_capacity(8);
-    for (id, uav, mut steer, mut rng) in uavs.iter_mut().sort::<&UavId>() {
+    for &(_, e) in order {
+        let Ok((id, uav, mut steer, mut rng)) = uavs.get_mut(e) else {
+            continue;
+        };
         if !uav.mode.flying() {
             steer.next = None;
             continue;

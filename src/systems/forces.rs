@@ -6,6 +6,7 @@ use crate::planning::forces::{ForceInput, total_force};
 use crate::planning::moves::{centre, move_length};
 use crate::plugin::Mission;
 use crate::scenario::{Params, ReturnPath};
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -30,20 +31,30 @@ pub fn home_direction(mission: &Mission, p: &Params, cell: glam::IVec2) -> DVec2
 }
 
 /// Compute F for every flying UAV.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_forces(
     mission: Res<Mission>,
     p: Res<Params>,
     prob: Res<ProbabilityMap>,
     kernel: Res<SensorKernel>,
+    mut uav_order: InIdOrder<UavId>,
+    mut target_order: InIdOrder<TargetId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<(&TargetId, &Target)>,
+    targets: Query<&Target, With<TargetId>>,
 ) {
-    let flying = flying_positions(uavs.iter().sort::<&UavId>().map(|(id, u, _)| (id, u)));
-    let free_targets: Vec<DVec2> = targets
+    let flying = flying_positions(
+        uav_order
+            .entities()
+            .iter()
+            .filter_map(|&(_, e)| uavs.get(e).ok())
+            .map(|(id, u, _)| (id, u)),
+    );
+    let free_targets: Vec<DVec2> = target_order
+        .entities()
         .iter()
-        .sort::<&TargetId>()
-        .filter(|(_, t)| t.captured.is_none())
-        .map(|(_, t)| t.pos)
+        .filter_map(|&(_, e)| targets.get(e).ok())
+        .filter(|t| t.captured.is_none())
+        .map(|t| t.pos)
         .collect();
     let mut attractors = free_targets.clone();
     let world = &mission.prepared.world;

@@ -5,6 +5,7 @@ use crate::maps::{CoverageMap, ProbabilityMap};
 use crate::metrics::{Recorder, StepMetrics};
 use crate::plugin::Mission;
 use crate::scenario::Params;
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 
 /// Fill [`StepMetrics`] and append this step's rows and extremes to the [`Recorder`].
@@ -16,12 +17,15 @@ pub fn record(
     cov: Res<CoverageMap>,
     mut m: ResMut<StepMetrics>,
     mut rec: ResMut<Recorder>,
+    mut order: InIdOrder<UavId>,
     uavs: Query<(&UavId, &Uav)>,
     targets: Query<&Target>,
 ) {
     let k = mission.step;
     let world = &mission.prepared.world;
-    let flying: Vec<glam::DVec2> = flying_positions(uavs.iter().sort::<&UavId>())
+    let order = order.entities();
+    let in_order = || order.iter().filter_map(|&(_, e)| uavs.get(e).ok());
+    let flying: Vec<glam::DVec2> = flying_positions(in_order())
         .into_iter()
         .map(|(_, q)| q)
         .collect();
@@ -68,7 +72,7 @@ pub fn record(
         rec.steps.push(m.clone());
     }
     if rec.recording.tracks {
-        for (id, u) in uavs.iter().sort::<&UavId>() {
+        for (id, u) in in_order() {
             rec.track(k, id.0, u);
         }
     }

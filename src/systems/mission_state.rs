@@ -6,6 +6,7 @@ use crate::metrics::Recorder;
 use crate::planning::moves::centre;
 use crate::plugin::{Mission, MissionEnded, ReturnReason, UavLanded, UavLost, UavReturning};
 use crate::scenario::{Params, ReturnPath};
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 
 /// The distance home used by S_e: G at the cell, or straight to the nearest airport.
@@ -32,6 +33,7 @@ pub fn update_modes(
     mut mission: ResMut<Mission>,
     p: Res<Params>,
     mut rec: ResMut<Recorder>,
+    mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &mut Uav)>,
     targets: Query<&Target>,
     mut returning: MessageWriter<UavReturning>,
@@ -42,7 +44,10 @@ pub fn update_modes(
     let k = mission.step;
     let all_captured = targets.iter().all(|t| t.captured.is_some());
     let airports = mission.prepared.world.airports.clone();
-    for (id, mut uav) in uavs.iter_mut().sort::<&UavId>() {
+    for &(_, e) in order.entities() {
+        let Ok((id, mut uav)) = uavs.get_mut(e) else {
+            continue;
+        };
         let here = centre(uav.cell);
         match uav.mode {
             UavMode::Returning => {

@@ -6,5 +6,6 @@ pub mod forces;
 pub mod metrics;
 pub mod mission_state;
 pub mod movement;
+pub mod order;
 pub mod sensing;
 pub mod target_motion;

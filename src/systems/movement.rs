@@ -4,6 +4,7 @@ use crate::agents::{Steering, Uav, UavId, UavMode};
 use crate::metrics::Recorder;
 use crate::planning::moves::{centre, move_angle, move_length};
 use crate::plugin::{Mission, UavLost};
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 
 /// Resource below this after a move counts as 0 (rounding of repeated sqrt 2 steps).
@@ -15,9 +16,13 @@ pub fn fly(
     mission: Res<Mission>,
     mut rec: ResMut<Recorder>,
     mut lost: MessageWriter<UavLost>,
+    mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &mut Uav, &Steering)>,
 ) {
-    for (id, mut uav, steer) in uavs.iter_mut().sort::<&UavId>() {
+    for &(_, e) in order.entities() {
+        let Ok((id, mut uav, steer)) = uavs.get_mut(e) else {
+            continue;
+        };
         let Some(d) = steer.next.filter(|_| uav.mode.flying()) else {
             continue;
         };

@@ -6,6 +6,7 @@ use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::planning::moves::centre;
 use crate::plugin::Mission;
 use crate::scenario::Params;
+use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 use glam::IVec2;
 
@@ -18,12 +19,16 @@ pub fn sense(
     mut prob: ResMut<ProbabilityMap>,
     mut aco: ResMut<PheromoneMap>,
     mut cov: ResMut<CoverageMap>,
-    uavs: Query<(&UavId, &Uav)>,
+    mut order: InIdOrder<UavId>,
+    uavs: Query<&Uav, With<UavId>>,
     mut targets: Query<&mut Target>,
 ) {
     let k = mission.step;
     let (prob, aco, cov) = (&mut *prob, &mut *aco, &mut *cov);
-    for (_, uav) in uavs.iter().sort::<&UavId>() {
+    for &(_, e) in order.entities() {
+        let Ok(uav) = uavs.get(e) else {
+            continue;
+        };
         if !uav.mode.flying() {
             continue;
         }
