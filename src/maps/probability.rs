@@ -229,6 +229,7 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
     let mut active: Vec<&Density> = Vec::with_capacity(dens.len());
     let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(dens.len());
     let mut terms = vec![0.0f64; dens.len() * TILE as usize];
+    let mut counts: Vec<bool> = Vec::with_capacity(dens.len());
     let (mut max, mut sum) = ([0.0f64; TILE as usize], [0.0f64; TILE as usize]);
     for sy in (0..h).step_by(SUPER as usize) {
         let sy1 = (sy + SUPER).min(h);
@@ -255,20 +256,32 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
                                 *m = m.max(*v);
                             }
                         }
+                        // Which densities have a term within the cut-off somewhere in this row.
+                        counts.clear();
+                        counts.extend(t.chunks_exact(n).map(|row| {
+                            row.iter()
+                                .zip(max.iter())
+                                .fold(false, |any, (v, m)| any | (*v > *m - LSE_CUTOFF))
+                        }));
+                        let counting = counts.iter().filter(|&&c| c).count();
+                        let cells = &mut out[y as usize * wu + tx as usize..][..n];
+                        if counting == 1 {
+                            // Each cell's largest term counts, so the one density that counts
+                            // holds every cell's maximum: each sum is 0 + e^0 = 1 (libm's exp(0)
+                            // is 1 exactly) and its ln is 0, which the general path below would
+                            // compute with an exp and an ln per cell.
+                            for (cell, m) in cells.iter_mut().zip(max.iter()) {
+                                *cell = (*m + 0.0 - log_n) as f32;
+                            }
+                            continue;
+                        }
                         sum.fill(0.0);
                         // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
                         // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
                         // A density whose every term in this row is skipped adds only +0s: its exps are
                         // not computed at all (the tile's bounds admit densities up to a tile's spread
                         // below the cut-off; per row, most of those fall out).
-                        for row in t.chunks_exact(n) {
-                            let counts = row
-                                .iter()
-                                .zip(max.iter())
-                                .fold(false, |any, (v, m)| any | (*v > *m - LSE_CUTOFF));
-                            if !counts {
-                                continue;
-                            }
+                        for (row, _) in t.chunks_exact(n).zip(&counts).filter(|(_, c)| **c) {
                             for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
                                 let e = exp::exp(*v - *m);
                                 *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
@@ -276,7 +289,6 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
                         }
                         // ln of the sums in vector lanes, libm's bit for bit (maps/ln.rs).
                         super::ln::ln_in_place(sum);
-                        let cells = &mut out[y as usize * wu + tx as usize..][..n];
                         for ((cell, m), l) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
                             *cell = (*m + *l - log_n) as f32;
                         }
@@ -559,6 +571,55 @@ mod tests {
             }
             let got = super::super::lanes::wide(|| total_probability(&map));
             assert_eq!(got.to_bits(), plain_sum(&map).to_bits(), "case {case}");
+        }
+    }
+
+    /// Eqs. (3)-(7) cell by cell, the definition the tiled map must equal bit for bit: every
+    /// density's term, the largest, then the terms within LSE_CUTOFF of it added in density
+    /// order, their ln, in libm throughout.
+    fn direct_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
+        let (w, h) = (world.width, world.height);
+        let dens: Vec<Density> = observations(world, p)
+            .iter()
+            .flatten()
+            .map(|o| Density::new(o.pos, method.covariance(o, p), w, h))
+            .collect();
+        let log_n = libm::log(f64::from(p.n_scan));
+        let mut out = Vec::with_capacity(w as usize * h as usize);
+        let mut v = vec![0.0f64; dens.len()];
+        for y in 0..h {
+            for x in 0..w {
+                for (t, d) in v.iter_mut().zip(&dens) {
+                    d.log_terms(x, y, std::slice::from_mut(t));
+                }
+                let m = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let mut s = 0.0;
+                for &t in &v {
+                    if t > m - LSE_CUTOFF {
+                        s += libm::exp(t - m);
+                    }
+                }
+                out.push((m + libm::log(s) - log_n) as f32);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_tiled_map_is_the_direct_evaluation_bit_for_bit() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/small.ron");
+        let scenario = crate::scenario::load_scenario(std::path::Path::new(path)).unwrap();
+        for seed in [1, 2, 3] {
+            let world = crate::prepared::PreparedWorld::new(&scenario, seed).unwrap();
+            for &method in crate::methods::METHODS {
+                let tiled = initial_log_map(&world.world, method, &world.params);
+                let direct = direct_map(&world.world, method, &world.params);
+                let differ = tiled
+                    .iter()
+                    .zip(&direct)
+                    .position(|(a, b)| a.to_bits() != b.to_bits());
+                assert_eq!(differ, None, "seed {seed}, {}", method.name());
+            }
         }
     }
 
