@@ -106,6 +106,10 @@ impl Density {
         let y0 = (mean.y - hy).floor().max(0.0) as u32;
         let y1 = (mean.y + hy).ceil().min(f64::from(height)) as u32;
         // The exps of a row run in vector lanes (bit-identical to libm), the sum stays in order.
+        // A term below 2^-55 of the sum so far is under half an ulp of every sum it could be
+        // added to (the sum only grows) and would round back to it, so the cells at either end
+        // of a row whose terms are below that (with a nat to spare for exp's rounding) are not
+        // exponentiated: the sum is the one adding every term gives, bit for bit.
         let mut sum = 0.0;
         let mut row = Vec::new();
         for y in y0..y1 {
@@ -114,8 +118,20 @@ impl Density {
             };
             row.clear();
             row.extend((x0..x1).map(|x| d.log_kernel(x, y)));
-            exp::exp_in_place(&mut row);
-            for v in &row {
+            let below = if sum > 0.0 {
+                libm::log(sum) - 55.0 * std::f64::consts::LN_2 - 1.0
+            } else {
+                f64::NEG_INFINITY
+            };
+            // A NaN term is kept (`l >= below || l.is_nan()`): adding it changes the sum.
+            let keep = |l: &f64| *l >= below || l.is_nan();
+            let Some(i0) = row.iter().position(keep) else {
+                continue;
+            };
+            let i1 = row.iter().rposition(keep).map_or(i0, |i| i) + 1;
+            let kept = &mut row[i0..i1];
+            exp::exp_in_place(kept);
+            for v in kept.iter() {
                 sum += v;
             }
         }
@@ -537,6 +553,7 @@ impl ProbabilityMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::methods::Covariance;
     use rand::{RngExt, SeedableRng};
 
     /// The plain loop `total_probability` must equal: libm's exp of every cell, added in order.
@@ -621,6 +638,49 @@ mod tests {
                 assert_eq!(differ, None, "seed {seed}, {}", method.name());
             }
         }
+    }
+
+    /// The normalising sum of eq. (3) as defined: every cell of the window, in row order.
+    fn plain_log_z(d: &Density, width: u32, height: u32, cov: &Covariance) -> f64 {
+        let hy = (2.0 * NORM_CUTOFF * cov.yy).sqrt();
+        let y0 = (d.mean.y - hy).floor().max(0.0) as u32;
+        let y1 = (d.mean.y + hy).ceil().min(f64::from(height)) as u32;
+        let mut sum = 0.0;
+        for y in y0..y1 {
+            if let Some((x0, x1)) = d.row_interval(y, 2.0 * NORM_CUTOFF, width) {
+                for x in x0..x1 {
+                    sum += libm::exp(d.log_kernel(x, y));
+                }
+            }
+        }
+        if sum > 0.0 { libm::log(sum) } else { 0.0 }
+    }
+
+    #[test]
+    fn the_normalisation_skips_only_terms_that_round_away() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let (w, h) = (400, 300);
+        for case in 0..300 {
+            let mean = DVec2::new(
+                rng.random_range(-50.0..450.0),
+                rng.random_range(-50.0..350.0),
+            );
+            let sx = rng.random_range(0.3f64..120.0);
+            let sy = rng.random_range(0.3f64..120.0);
+            let rho = rng.random_range(-0.95..0.95);
+            let cov = Covariance::from_sigmas(sx, sy, rho);
+            let d = super::super::lanes::wide(|| Density::new(mean, cov, w, h));
+            let want = plain_log_z(&d, w, h, &cov);
+            assert_eq!(
+                d.log_z.to_bits(),
+                want.to_bits(),
+                "case {case}: {mean} {cov:?}"
+            );
+        }
+        // Degenerate: NaN terms are summed, never skipped (log_z falls back to 0 as before).
+        let cov = Covariance::from_sigmas(f64::NAN, 5.0, 0.0);
+        let d = Density::new(DVec2::new(50.0, 50.0), cov, w, h);
+        assert_eq!(d.log_z.to_bits(), plain_log_z(&d, w, h, &cov).to_bits());
     }
 
     #[test]
