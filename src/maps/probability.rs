@@ -361,31 +361,48 @@ fn literal_map(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
 /// below 2^-1022, under half an ulp of any sum above 2^-969, so the total is libm's bit for bit
 /// on any map with some cell above that (every generated map sums to N_T; tests/pin.rs).
 ///
-/// A block of cells whose largest term is below 2^-55 of the sum so far is skipped: the sum only
-/// grows, so each of those terms is under half an ulp of the sum it is added to, and adding it
-/// would round back to that sum. The total is the one the plain loop gives, bit for bit. On paper
-/// world 0 this skips 16% of the MTPM prior's blocks and 3.5% of the TPM prior's (most of the
-/// TPM map is within 2^-55 of the total).
+/// A block of 16 cells whose terms are all below half an ulp of the sum so far is skipped: the sum
+/// only grows, so each of those terms would round back to the sum it is added to. The total is
+/// the one the plain loop gives, bit for bit, and the skipped cells cost neither an exp nor an
+/// addition in the dependent chain of the sum. The bound is taken from the sum's exponent e at
+/// the start of each 256-cell chunk: a term below 2^(e-54) / e (one nat for exp's rounding) is
+/// under half of ulp(2^e) = 2^(e-52). On paper world 0 this skips about two thirds of the MTPM
+/// prior's blocks and a third of the TPM prior's.
 #[inline(always)]
 fn total_probability(log_p: &[f32]) -> f64 {
-    const BLOCK: usize = 256;
-    let mut buf = [0.0f64; BLOCK];
+    const CHUNK: usize = 256;
+    const BLOCK: usize = 16;
+    let mut buf = [0.0f64; CHUNK];
+    let mut keep = [false; CHUNK / BLOCK];
     let mut sum = 0.0f64;
-    for chunk in log_p.chunks(BLOCK) {
-        let top = chunk
-            .iter()
-            .fold(f32::NEG_INFINITY, |m, &l| if l > m { l } else { m });
-        // 2^-55, not 2^-54: room for exp's own rounding (under one ulp).
-        if libm::exp(f64::from(top)) < sum * f64::from_bits(0x3c80_0000_0000_0000) {
-            continue;
+    for chunk in log_p.chunks(CHUNK) {
+        let below = if sum >= f64::MIN_POSITIVE {
+            let e = ((sum.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+            (f64::from(e - 54) * std::f64::consts::LN_2 - 1.0) as f32
+        } else {
+            f32::NEG_INFINITY
+        };
+        for ((block, b), k) in chunk
+            .chunks(BLOCK)
+            .zip(buf.chunks_mut(BLOCK))
+            .zip(keep.iter_mut())
+        {
+            let top = block
+                .iter()
+                .fold(f32::NEG_INFINITY, |m, &l| if l > m { l } else { m });
+            *k = top >= below;
+            if *k {
+                for (v, &l) in b.iter_mut().zip(block) {
+                    let x = f64::from(l);
+                    *v = if x >= exp::EXP_MIN { exp::exp(x) } else { 0.0 };
+                }
+            }
         }
-        let b = &mut buf[..chunk.len()];
-        for (v, &l) in b.iter_mut().zip(chunk) {
-            let x = f64::from(l);
-            *v = if x >= exp::EXP_MIN { exp::exp(x) } else { 0.0 };
-        }
-        for v in b.iter() {
-            sum += v;
+        let blocks = chunk.chunks(BLOCK).zip(buf.chunks(BLOCK)).zip(&keep);
+        for ((block, b), _) in blocks.filter(|(_, k)| **k) {
+            for v in &b[..block.len()] {
+                sum += v;
+            }
         }
     }
     sum
@@ -687,8 +704,8 @@ mod tests {
     fn blocks_either_side_of_half_an_ulp_sum_as_the_plain_loop() {
         // The sum is 1 after the first cell, so half an ulp is 2^-53 = e^-36.74: a block of terms
         // above it (-36.0 to -36.7) moves the sum at every cell and must not be skipped; the
-        // blocks below it round back to 1 term by term. A skip threshold of 2^-52 of the sum, a
-        // factor of 8 looser than the code's, fails here.
+        // blocks below it round back to 1 term by term. A skip threshold of 2^(e-52) for a sum in
+        // [2^e, 2^(e+1)), the code's without its factor of 4 and its nat of margin, fails here.
         for l in [-36.0f32, -36.5, -36.7, -37.4, -37.43, -37.5, -38.2, -40.0] {
             let mut map = vec![0.0f32];
             map.extend(std::iter::repeat_n(l, 600));
