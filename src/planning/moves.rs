@@ -8,8 +8,26 @@ pub use super::geodesic::NEIGHBOURS;
 /// Angle of a move from +x, radians.
 #[inline]
 pub fn move_angle(d: IVec2) -> f64 {
-    libm::atan2(f64::from(d.y), f64::from(d.x))
+    // The eight moves' angles are libm's atan2 of them, read from a table (a unit test checks
+    // every entry's bits); any other vector goes to atan2.
+    match (d.x, d.y) {
+        (-1..=1, -1..=1) => MOVE_ANGLES[((d.y + 1) * 3 + d.x + 1) as usize],
+        _ => libm::atan2(f64::from(d.y), f64::from(d.x)),
+    }
 }
+
+/// libm::atan2(y, x) for x, y in {-1, 0, 1}, indexed (y + 1) * 3 + x + 1.
+const MOVE_ANGLES: [f64; 9] = [
+    -3.0 * std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_4,
+    PI,
+    0.0,
+    0.0,
+    3.0 * std::f64::consts::FRAC_PI_4,
+    std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+];
 
 /// Length of a move: 1 or sqrt 2 (Table 1's speed [1, sqrt 2]).
 #[inline]
@@ -44,4 +62,22 @@ pub fn centre(c: IVec2) -> DVec2 {
 #[inline]
 pub fn on_map(c: IVec2, width: u32, height: u32) -> bool {
     c.x >= 0 && c.y >= 0 && (c.x as u32) < width && (c.y as u32) < height
+}
+
+#[cfg(test)]
+mod angle_table_tests {
+    use super::*;
+
+    #[test]
+    fn the_move_angle_table_is_libms_atan2_bit_for_bit() {
+        for y in -1..=1 {
+            for x in -1..=1 {
+                let want = libm::atan2(f64::from(y), f64::from(x));
+                let got = move_angle(IVec2::new(x, y));
+                assert_eq!(got.to_bits(), want.to_bits(), "({x}, {y})");
+            }
+        }
+        let far = IVec2::new(3, -7);
+        assert_eq!(move_angle(far), libm::atan2(-7.0, 3.0));
+    }
 }
