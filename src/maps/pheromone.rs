@@ -68,6 +68,36 @@ impl PheromoneMap {
         }
     }
 
+    /// [`Self::scale_span`] and, in the same loop, the search update ln P += ln f of a
+    /// probability map that keeps no running sum (`ProbabilityMap::search_span` then does
+    /// nothing else): `log_p` from the span's first cell, `log_f` the kernel's row. One loop
+    /// and one remainder per disc row instead of two; the same operations on every cell.
+    #[inline(always)]
+    pub fn scale_span_and_search(
+        &mut self,
+        start: usize,
+        factors: &[f32],
+        k: u32,
+        log_p: &mut [f32],
+        log_f: &[f32],
+    ) {
+        let (rise, max, min) = (self.rise, self.max, self.min);
+        let n = factors.len();
+        let vals = &mut self.value[start..start + n];
+        let last = &mut self.last[start..start + n];
+        let log_p = &mut log_p[..n];
+        let log_f = &log_f[..n];
+        let k = k as i32;
+        for i in 0..n {
+            let risen = vals[i] + rise * (k - last[i]) as f32;
+            let risen = if risen < max { risen } else { max };
+            let scaled = risen * factors[i];
+            vals[i] = if scaled > min { scaled } else { min };
+            last[i] = k;
+            log_p[i] += log_f[i];
+        }
+    }
+
     /// aco_min.
     pub fn min(&self) -> f32 {
         self.min

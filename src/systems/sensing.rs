@@ -65,12 +65,24 @@ pub fn sense_disc(
                 #[inline(always)]
                 |base, x0, k0, n| {
                     let start = base + x0;
-                    prob.search_span(
-                        start,
-                        &kernel.log_p[k0..k0 + n],
-                        &kernel.removed_p[k0..k0 + n],
-                    );
-                    aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
+                    // Without the running r_TPM sum, P's update is an addition per cell, done in
+                    // the pheromone's loop (sensing 28.1-30.3 -> 26.4-27.1 ms a mission).
+                    if prob.tracks_sum() {
+                        prob.search_span(
+                            start,
+                            &kernel.log_p[k0..k0 + n],
+                            &kernel.removed_p[k0..k0 + n],
+                        );
+                        aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
+                    } else {
+                        aco.scale_span_and_search(
+                            start,
+                            &kernel.aco[k0..k0 + n],
+                            k,
+                            &mut prob.log_p[start..],
+                            &kernel.log_p[k0..k0 + n],
+                        );
+                    }
                     cov.mark_span(start, n);
                 },
             )
