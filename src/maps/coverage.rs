@@ -56,3 +56,40 @@ impl CoverageMap {
         self.count as f64 / self.cells as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn marking_spans_equals_marking_cells_one_by_one() {
+        let cells = 1000;
+        let mut map = CoverageMap::new(cells);
+        let mut reference = vec![false; cells];
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        // Word edges first, then random spans.
+        let mut spans = vec![
+            (0, 1),
+            (63, 1),
+            (63, 2),
+            (64, 64),
+            (0, 64),
+            (127, 130),
+            (999, 1),
+        ];
+        for _ in 0..500 {
+            let start = rng.random_range(0..cells);
+            spans.push((start, rng.random_range(1..=(cells - start).min(200))));
+        }
+        for (start, n) in spans {
+            map.mark_span(start, n);
+            reference[start..start + n].fill(true);
+            let count = reference.iter().filter(|&&c| c).count() as u64;
+            assert_eq!(map.count(), count, "after ({start}, {n})");
+        }
+        for (i, &c) in reference.iter().enumerate() {
+            assert_eq!(map.is_searched(i), c, "cell {i}");
+        }
+    }
+}
