@@ -60,12 +60,25 @@ impl PreparedWorld {
     }
 
     /// The initial log-probability map of `method` on this world, computed on first use.
+    ///
+    /// The map is computed outside the cache's lock, so two methods' maps of one world can be
+    /// computed at once; should two threads compute the same method's map, both get the same
+    /// bits and the first one cached is kept.
     pub fn prior(&self, method: &dyn PriorMethod) -> Arc<Vec<f32>> {
-        let mut cache = self.priors.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, m)) = cache.iter().find(|(n, _)| *n == method.name()) {
-            return m.clone();
+        let cached = |cache: &[CachedPrior]| {
+            cache
+                .iter()
+                .find(|(n, _)| *n == method.name())
+                .map(|(_, m)| m.clone())
+        };
+        if let Some(m) = cached(&self.priors.lock().unwrap_or_else(|e| e.into_inner())) {
+            return m;
         }
         let map = Arc::new(initial_log_map(&self.world, method, &self.params));
+        let mut cache = self.priors.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(m) = cached(&cache) {
+            return m;
+        }
         cache.push((method.name(), map.clone()));
         map
     }

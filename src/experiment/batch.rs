@@ -230,71 +230,113 @@ pub fn run_batch_with(
     skip: &(dyn Fn(u32, &str) -> bool + Sync),
     sink: &dyn Sink,
 ) -> Result<Vec<RunResult>, BatchError> {
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    let worlds: Vec<u32> = (0..spec.runs)
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let stop = AtomicBool::new(false);
+    // One task per (world, method), so that the last tasks of a batch are single missions and
+    // a batch of few worlds still fills many cores. The world is prepared by the first of its
+    // tasks to need it and dropped when the last one is done (`left` counts them down), so
+    // memory stays at about one world per thread.
+    struct World {
+        index: u32,
+        seed: u64,
+        /// None until prepared, and again once its last task is done.
+        prepared: std::sync::Mutex<Option<Arc<PreparedWorld>>>,
+        left: AtomicUsize,
+    }
+    let worlds: Vec<World> = (0..spec.runs)
         .filter(|w| spec.shard.is_none_or(|s| s.owns(*w)))
-        .filter(|w| spec.methods.iter().any(|m| !skip(*w, m.name())))
+        .map(|w| World {
+            index: w,
+            seed: world_seed(spec.seed, u64::from(w)),
+            prepared: std::sync::Mutex::new(None),
+            left: AtomicUsize::new(spec.methods.iter().filter(|m| !skip(w, m.name())).count()),
+        })
+        .filter(|w| w.left.load(Ordering::Relaxed) > 0)
+        .collect();
+    let tasks: Vec<(&World, &'static dyn PriorMethod)> = worlds
+        .iter()
+        .flat_map(|w| {
+            spec.methods
+                .iter()
+                .filter(|m| !skip(w.index, m.name()))
+                .map(move |m| (w, *m))
+        })
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.max(1))
         .build()
         .map_err(|_| BatchError::Pool(spec.jobs))?;
-    let per_world: Vec<Result<Vec<RunResult>, BatchError>> = pool.install(|| {
-        worlds
+    let per_task: Vec<Result<Option<RunResult>, BatchError>> = pool.install(|| {
+        tasks
             .par_iter()
-            .map(|&w| {
-                if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                    return Ok(Vec::new());
-                }
-                let seed = world_seed(spec.seed, u64::from(w));
-                let prepared = PreparedWorld::new(&spec.scenario, seed).map_err(|source| {
-                    BatchError::Generate {
-                        world: w,
-                        seed,
-                        source,
+            .map(|&(world, method)| {
+                let w = world.index;
+                let slot = || world.prepared.lock().unwrap_or_else(|e| e.into_inner());
+                // The world's last task releases it (runs still holding an Arc keep theirs).
+                let done = || {
+                    if world.left.fetch_sub(1, Ordering::AcqRel) == 1 {
+                        slot().take();
                     }
-                })?;
+                };
+                if stop.load(Ordering::Relaxed) {
+                    done();
+                    return Ok(None);
+                }
+                let prepared = {
+                    let mut held = slot();
+                    match &*held {
+                        Some(p) => Ok(p.clone()),
+                        // Prepared under the lock: a second task of this world waits for it.
+                        None => PreparedWorld::new(&spec.scenario, world.seed).inspect(|p| {
+                            *held = Some(p.clone());
+                        }),
+                    }
+                };
+                let prepared = match prepared {
+                    Ok(p) => p,
+                    Err(source) => {
+                        done();
+                        return Err(BatchError::Generate {
+                            world: w,
+                            seed: world.seed,
+                            source,
+                        });
+                    }
+                };
                 let keep = spec.steps || (spec.example && w == 0);
                 let recording = Recording {
                     steps: keep,
                     tracks: spec.example && w == 0,
                     search_rate_each_step: keep,
                 };
-                let mut results = Vec::new();
-                for m in spec.methods.iter().filter(|m| !skip(w, m.name())) {
-                    if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                        break;
-                    }
-                    let out = run_mission(&prepared, *m, recording);
-                    let row = RunRow::new(w, &out.summary);
-                    let result = RunResult {
-                        row,
-                        wall_ms: out.summary.wall_ms,
-                        output: keep.then_some(out),
-                        prepared: (spec.example && w == 0).then(|| prepared.clone()),
-                    };
-                    if let Err(e) = sink.finished(&result) {
-                        stop.store(true, std::sync::atomic::Ordering::Relaxed);
-                        return Err(BatchError::Output(e));
-                    }
-                    progress.done(&result.row);
-                    let result = if sink.consumes() {
-                        RunResult {
-                            output: None,
-                            prepared: None,
-                            ..result
-                        }
-                    } else {
-                        result
-                    };
-                    results.push(result);
+                let out = run_mission(&prepared, method, recording);
+                let row = RunRow::new(w, &out.summary);
+                let result = RunResult {
+                    row,
+                    wall_ms: out.summary.wall_ms,
+                    output: keep.then_some(out),
+                    prepared: (spec.example && w == 0).then(|| prepared.clone()),
+                };
+                done();
+                if let Err(e) = sink.finished(&result) {
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(BatchError::Output(e));
                 }
-                Ok(results)
+                progress.done(&result.row);
+                Ok(Some(if sink.consumes() {
+                    RunResult {
+                        output: None,
+                        prepared: None,
+                        ..result
+                    }
+                } else {
+                    result
+                }))
             })
             .collect()
     });
     let mut all = Vec::new();
-    for r in per_world {
+    for r in per_task {
         all.extend(r?);
     }
     Ok(all)
