@@ -68,10 +68,10 @@ impl PheromoneMap {
         }
     }
 
-    /// [`Self::scale_span`] and, in the same loop, the search update ln P += ln f of a
-    /// probability map that keeps no running sum (`ProbabilityMap::search_span` then does
-    /// nothing else): `log_p` from the span's first cell, `log_f` the kernel's row. One loop
-    /// and one remainder per disc row instead of two; the same operations on every cell.
+    /// [`Self::scale_span`] and, in the same loop, the search update ln P += ln f of the
+    /// probability map (`log_p` from the span's first cell, `log_f` the kernel's row; the
+    /// running sum's part is `ProbabilityMap::account_search`). One loop and one remainder per
+    /// disc row instead of two; the same operations on every cell.
     #[inline(always)]
     pub fn scale_span_and_search(
         &mut self,

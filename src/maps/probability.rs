@@ -462,24 +462,33 @@ impl ProbabilityMap {
         self.tracking
     }
 
-    /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f).
+    /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f)
+    /// ([`Self::account_search`], then the addition).
+    #[inline(always)]
+    pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
+        self.account_search(start, removed);
+        for (c, lf) in self.log_p[start..start + log_f.len()].iter_mut().zip(log_f) {
+            *c += lf;
+        }
+    }
+
+    /// The running sum's loss from searching cells `start .. start + removed.len()`, read from
+    /// ln P before the search's addition (the sensing system does that addition in the
+    /// pheromone's loop); nothing when the sum is not tracked.
     ///
     /// In blocks of [`LANES`] cells, branch-free within a block so it vectorises: a block with a
     /// cell above the negligible share adds each cell's loss (0 for the negligible ones) to one of
     /// LANES f32 accumulators, and the lanes are added in order in f64 at the end. Most blocks of
-    /// a search are wholly negligible and only have ln P updated. The summation order is fixed by
-    /// the code, not by the vector width, so the sum is the same on every machine.
+    /// a search are wholly negligible and cost only the scan for the span's largest ln P. The
+    /// summation order is fixed by the code, not by the vector width, so the sum is the same on
+    /// every machine.
     #[inline(always)]
-    pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
-        let n = log_f.len();
-        let cells = &mut self.log_p[start..start + n];
+    pub fn account_search(&mut self, start: usize, removed: &[f32]) {
         if !self.tracking {
-            // Without the running sum no cell counts: ln P += ln f is all there is to do.
-            for (c, lf) in cells.iter_mut().zip(log_f) {
-                *c += lf;
-            }
             return;
         }
+        let n = removed.len();
+        let cells = &self.log_p[start..start + n];
         let neg = self.negligible;
         let mut acc = [0.0f32; LANES];
         // The span's largest ln P, in lanes: most spans of a search are wholly negligible.
@@ -507,9 +516,6 @@ impl ProbabilityMap {
                     acc[i] += exp_approx(*l) * r;
                 }
             }
-        }
-        for (c, lf) in cells.iter_mut().zip(log_f) {
-            *c += lf;
         }
         let lost: f64 = acc.iter().map(|&a| f64::from(a)).sum();
         self.sum = (self.sum - lost).max(0.0);

@@ -65,24 +65,17 @@ pub fn sense_disc(
                 #[inline(always)]
                 |base, x0, k0, n| {
                     let start = base + x0;
-                    // Without the running r_TPM sum, P's update is an addition per cell, done in
-                    // the pheromone's loop (sensing 28.1-30.3 -> 26.4-27.1 ms a mission).
-                    if prob.tracks_sum() {
-                        prob.search_span(
-                            start,
-                            &kernel.log_p[k0..k0 + n],
-                            &kernel.removed_p[k0..k0 + n],
-                        );
-                        aco.scale_span(start, &kernel.aco[k0..k0 + n], k);
-                    } else {
-                        aco.scale_span_and_search(
-                            start,
-                            &kernel.aco[k0..k0 + n],
-                            k,
-                            &mut prob.log_p[start..],
-                            &kernel.log_p[k0..k0 + n],
-                        );
-                    }
+                    // The running r_TPM sum's loss reads ln P before the search; the search's
+                    // ln P += ln f then runs in the pheromone's loop (one loop per disc row:
+                    // sensing without the sum 28.1-30.3 -> 26.4-27.1 ms a mission).
+                    prob.account_search(start, &kernel.removed_p[k0..k0 + n]);
+                    aco.scale_span_and_search(
+                        start,
+                        &kernel.aco[k0..k0 + n],
+                        k,
+                        &mut prob.log_p[start..],
+                        &kernel.log_p[k0..k0 + n],
+                    );
                     cov.mark_span(start, n);
                 },
             )
