@@ -17,9 +17,17 @@ use glam::DVec2;
 const NORM_CUTOFF: f64 = 60.0;
 /// Observation terms this far below a cell's largest term are left out of its log-sum-exp.
 const LSE_CUTOFF: f64 = 40.0;
-/// Side of the tiles the initial map is computed in, cells.
+/// Side of the tiles the initial map is computed in, cells, for densities with a narrow axis.
 const TILE: u32 = 16;
-/// Side of the blocks of tiles whose candidates are found first, cells (a multiple of TILE).
+/// The tile side when every density is at least [`BROAD_SIGMA`] wide along its narrowest axis:
+/// such densities are bounded about as tightly over 64-cell tiles, whose rows run longer vector
+/// loops. The paper's TPM densities are 8-13 cells wide there; MTPM's are 1 and `mtpm_axis`'s 4,
+/// and those maps run 5-15% slower on 64-cell tiles.
+const BROAD_TILE: u32 = 64;
+/// See [`BROAD_TILE`], cells.
+const BROAD_SIGMA: f64 = 6.0;
+/// Side of the blocks of tiles whose candidates are found first, cells (a multiple of both tile
+/// sides).
 const SUPER: u32 = 64;
 /// Slack (nats) on the tile bounds, far above their rounding error.
 const TILE_MARGIN: f64 = 1.0;
@@ -193,6 +201,14 @@ impl Density {
         (-0.5 * q_max - self.log_z, -0.5 * q_min - self.log_z)
     }
 
+    /// The standard deviation along the density's narrowest axis: 1 / sqrt of the precision
+    /// matrix's largest eigenvalue (NaN for a degenerate density, which compares as narrow).
+    fn narrowest_sigma(&self) -> f64 {
+        let mean = (self.a + self.c) / 2.0;
+        let r = (((self.a - self.c) / 2.0).powi(2) + self.b * self.b).sqrt();
+        1.0 / (mean + r).sqrt()
+    }
+
     /// -Q/2 at the centre of cell (x, y).
     #[inline]
     fn log_kernel(&self, x: u32, y: u32) -> f64 {
@@ -240,23 +256,36 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
     // block (by twice the margin) is below it over each of the block's tiles and never holds a
     // tile's largest smallest term, so each tile need only bound the block's candidates, and
     // its active set is the one it would have had from every density.
+    // Every tile side gives the same bits (the unit tests run both).
+    if dens.iter().all(|d| d.narrowest_sigma() >= BROAD_SIGMA) {
+        tiled::<{ BROAD_TILE as usize }>(&dens, w, h, log_n, &mut out);
+    } else {
+        tiled::<{ TILE as usize }>(&dens, w, h, log_n, &mut out);
+    }
+    out
+}
+
+/// The log-sum-exp of eqs. (3)-(7) over `T` x `T` tiles (see [`initial_log_map_in`]).
+#[inline(always)]
+fn tiled<const T: usize>(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
+    let tile = T as u32;
     let wu = w as usize;
     let mut cand: Vec<&Density> = Vec::with_capacity(dens.len());
     let mut active: Vec<&Density> = Vec::with_capacity(dens.len());
     let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(dens.len());
-    let mut terms = vec![0.0f64; dens.len() * TILE as usize];
+    let mut terms = vec![0.0f64; dens.len() * T];
     let mut counts: Vec<bool> = Vec::with_capacity(dens.len());
-    let (mut max, mut sum) = ([0.0f64; TILE as usize], [0.0f64; TILE as usize]);
+    let (mut max, mut sum) = ([0.0f64; T], [0.0f64; T]);
     for sy in (0..h).step_by(SUPER as usize) {
         let sy1 = (sy + SUPER).min(h);
         for sx in (0..w).step_by(SUPER as usize) {
             let sx1 = (sx + SUPER).min(w);
             let all = dens.iter();
             admit(all, (sx, sx1, sy, sy1), 2.0, &mut bounds, &mut cand);
-            for ty in (sy..sy1).step_by(TILE as usize) {
-                let y1 = (ty + TILE).min(sy1);
-                for tx in (sx..sx1).step_by(TILE as usize) {
-                    let x1 = (tx + TILE).min(sx1);
+            for ty in (sy..sy1).step_by(T) {
+                let y1 = (ty + tile).min(sy1);
+                for tx in (sx..sx1).step_by(T) {
+                    let x1 = (tx + tile).min(sx1);
                     let n = (x1 - tx) as usize;
                     let block = cand.iter().copied();
                     admit(block, (tx, x1, ty, y1), 1.0, &mut bounds, &mut active);
@@ -313,7 +342,6 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
             }
         }
     }
-    out
 }
 
 /// Into `out`, in order, the densities of `from` that can matter somewhere in the cells
@@ -652,13 +680,27 @@ mod tests {
         for seed in [1, 2, 3] {
             let world = crate::prepared::PreparedWorld::new(&scenario, seed).unwrap();
             for &method in crate::methods::METHODS {
-                let tiled = initial_log_map(&world.world, method, &world.params);
                 let direct = direct_map(&world.world, method, &world.params);
-                let differ = tiled
+                let chosen = initial_log_map(&world.world, method, &world.params);
+                // Both tile sides, whichever the map would choose.
+                let (w, h, p) = (world.world.width, world.world.height, &world.params);
+                let dens: Vec<Density> = observations(&world.world, p)
                     .iter()
-                    .zip(&direct)
-                    .position(|(a, b)| a.to_bits() != b.to_bits());
-                assert_eq!(differ, None, "seed {seed}, {}", method.name());
+                    .flatten()
+                    .map(|o| Density::new(o.pos, method.covariance(o, p), w, h))
+                    .collect();
+                let log_n = libm::log(f64::from(p.n_scan));
+                let mut small = vec![f32::NEG_INFINITY; direct.len()];
+                tiled::<{ TILE as usize }>(&dens, w, h, log_n, &mut small);
+                let mut broad = vec![f32::NEG_INFINITY; direct.len()];
+                tiled::<{ BROAD_TILE as usize }>(&dens, w, h, log_n, &mut broad);
+                for (name, map) in [("chosen", &chosen), ("16", &small), ("64", &broad)] {
+                    let differ = map
+                        .iter()
+                        .zip(&direct)
+                        .position(|(a, b)| a.to_bits() != b.to_bits());
+                    assert_eq!(differ, None, "seed {seed}, {}, tiles {name}", method.name());
+                }
             }
         }
     }
