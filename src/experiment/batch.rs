@@ -236,16 +236,16 @@ pub fn run_batch_with(
     // a batch of few worlds still fills many cores. The world is prepared by the first of its
     // tasks to need it and dropped when the last one is done (`left` counts them down), so
     // memory stays at about one world per thread.
-    struct World {
+    struct WorldSlot {
         index: u32,
         seed: u64,
         /// None until prepared, and again once its last task is done.
         prepared: std::sync::Mutex<Option<Arc<PreparedWorld>>>,
         left: AtomicUsize,
     }
-    let worlds: Vec<World> = (0..spec.runs)
+    let worlds: Vec<WorldSlot> = (0..spec.runs)
         .filter(|w| spec.shard.is_none_or(|s| s.owns(*w)))
-        .map(|w| World {
+        .map(|w| WorldSlot {
             index: w,
             seed: world_seed(spec.seed, u64::from(w)),
             prepared: std::sync::Mutex::new(None),
@@ -253,7 +253,7 @@ pub fn run_batch_with(
         })
         .filter(|w| w.left.load(Ordering::Relaxed) > 0)
         .collect();
-    let tasks: Vec<(&World, &'static dyn PriorMethod)> = worlds
+    let tasks: Vec<(&WorldSlot, &'static dyn PriorMethod)> = worlds
         .iter()
         .flat_map(|w| {
             spec.methods
