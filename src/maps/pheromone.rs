@@ -53,18 +53,14 @@ impl PheromoneMap {
     /// Multiply cells `start .. start + n` by `factors` at step `k` (eq. 9), clamped to aco_min.
     #[inline(always)]
     pub fn scale_span(&mut self, start: usize, factors: &[f32], k: u32) {
-        let (rise, max, min) = (self.rise, self.max, self.min);
-        let vals = &mut self.value[start..start + factors.len()];
-        let last = &mut self.last[start..start + factors.len()];
-        let k = k as i32;
-        // Compare-and-select rather than f32::min/max: the values are never NaN, and this form
-        // is one vector instruction each.
+        let n = factors.len();
+        let scale = self.scaler(k);
+        let (vals, last) = (
+            &mut self.value[start..start + n],
+            &mut self.last[start..start + n],
+        );
         for ((v, l), f) in vals.iter_mut().zip(last.iter_mut()).zip(factors) {
-            let risen = *v + rise * (k - *l) as f32;
-            let risen = if risen < max { risen } else { max };
-            let scaled = risen * f;
-            *v = if scaled > min { scaled } else { min };
-            *l = k;
+            scale(v, l, *f);
         }
     }
 
@@ -81,20 +77,32 @@ impl PheromoneMap {
         log_p: &mut [f32],
         log_f: &[f32],
     ) {
-        let (rise, max, min) = (self.rise, self.max, self.min);
         let n = factors.len();
-        let vals = &mut self.value[start..start + n];
-        let last = &mut self.last[start..start + n];
-        let log_p = &mut log_p[..n];
-        let log_f = &log_f[..n];
-        let k = k as i32;
+        let scale = self.scaler(k);
+        let (vals, last) = (
+            &mut self.value[start..start + n],
+            &mut self.last[start..start + n],
+        );
+        let (log_p, log_f) = (&mut log_p[..n], &log_f[..n]);
         for i in 0..n {
-            let risen = vals[i] + rise * (k - last[i]) as f32;
-            let risen = if risen < max { risen } else { max };
-            let scaled = risen * factors[i];
-            vals[i] = if scaled > min { scaled } else { min };
-            last[i] = k;
+            scale(&mut vals[i], &mut last[i], factors[i]);
             log_p[i] += log_f[i];
+        }
+    }
+
+    /// Eq. (9) on one cell at step `k`: the lazy rise since its last write (capped at aco_max),
+    /// times the factor, clamped to aco_min; the cell's last write becomes `k`. Compare-and-select
+    /// rather than f32::min/max: the values are never NaN, and this form is one vector
+    /// instruction each.
+    #[inline(always)]
+    fn scaler(&self, k: u32) -> impl Fn(&mut f32, &mut i32, f32) + use<> {
+        let (rise, max, min, k) = (self.rise, self.max, self.min, k as i32);
+        move |v, l, f| {
+            let risen = *v + rise * (k - *l) as f32;
+            let risen = if risen < max { risen } else { max };
+            let scaled = risen * f;
+            *v = if scaled > min { scaled } else { min };
+            *l = k;
         }
     }
 

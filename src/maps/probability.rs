@@ -490,19 +490,10 @@ impl ProbabilityMap {
         self.tracking
     }
 
-    /// Apply the search update over one span: ln P += ln f, and the sum loses P (1 - f)
-    /// ([`Self::account_search`], then the addition).
-    #[inline(always)]
-    pub fn search_span(&mut self, start: usize, log_f: &[f32], removed: &[f32]) {
-        self.account_search(start, removed);
-        for (c, lf) in self.log_p[start..start + log_f.len()].iter_mut().zip(log_f) {
-            *c += lf;
-        }
-    }
-
-    /// The running sum's loss from searching cells `start .. start + removed.len()`, read from
-    /// ln P before the search's addition (the sensing system does that addition in the
-    /// pheromone's loop); nothing when the sum is not tracked.
+    /// The search update's part in the running sum: the loss P (1 - f) from searching cells
+    /// `start .. start + removed.len()`, read from ln P before the search's ln P += ln f (which
+    /// the sensing system does in the pheromone's loop, `PheromoneMap::scale_span_and_search`);
+    /// nothing when the sum is not tracked.
     ///
     /// In blocks of [`LANES`] cells, branch-free within a block so it vectorises: a block with a
     /// cell above the negligible share adds each cell's loss (0 for the negligible ones) to one of
