@@ -156,6 +156,35 @@ fn parts(c: &mut Criterion) {
     g.bench_function("world generation", |bch| {
         bch.iter(|| black_box(swarmsearch::world::build_world(&s, 7)))
     });
+    // The decision step of the 4 UAVs mid-mission (step 1000 of paper world 7 under MTPM):
+    // the APF forces (eqs. 10-12), then eq. (2)'s candidates and eq. (13) or eq. (14)'s
+    // roulette, as the step's Forces and Decision sets run them. Repeating it draws new roulette
+    // numbers on the same maps, so every iteration does the same work.
+    let mut app = mission_app(&prepared, &Mtpm, Recording::NOTHING);
+    for _ in 0..1000 {
+        app.world_mut().run_schedule(SwarmStep);
+    }
+    let flying = app
+        .world_mut()
+        .query::<&swarmsearch::agents::Uav>()
+        .iter(app.world())
+        .filter(|u| u.mode.flying())
+        .count();
+    assert_eq!(flying, 4, "all four UAVs fly at step 1000");
+    use bevy_ecs::schedule::IntoScheduleConfigs;
+    let mut decide = bevy_ecs::schedule::Schedule::default();
+    decide.add_systems(
+        (
+            swarmsearch::systems::forces::compute_forces,
+            swarmsearch::systems::decision::decide,
+        )
+            .chain(),
+    );
+    g.throughput(Throughput::Elements(flying as u64));
+    g.bench_function(
+        "decision step (forces and decide, 4 UAVs at step 1000)",
+        |bch| bch.iter(|| decide.run(app.world_mut())),
+    );
     g.finish();
 }
 
@@ -195,26 +224,31 @@ fn missions(c: &mut Criterion) {
             },
         );
     }
-    g.bench_function(
-        "paper mission mtpm end to end (world, maps, geodesic)",
-        |bch| {
-            bch.iter(|| {
-                let w = PreparedWorld::new(&s, 7).expect("world");
-                black_box(run_mission(&w, &Mtpm, Recording::NOTHING).summary.captured)
-            })
-        },
-    );
+    for m in METHODS {
+        g.bench_function(
+            format!(
+                "paper mission {} end to end (world, maps, geodesic)",
+                m.name()
+            ),
+            |bch| {
+                bch.iter(|| {
+                    let w = PreparedWorld::new(&s, 7).expect("world");
+                    black_box(run_mission(&w, *m, Recording::NOTHING).summary.captured)
+                })
+            },
+        );
+    }
     let spec = BatchSpec {
         scenario: s.clone(),
         methods: vec![&Mtpm, &Tpm],
-        runs: 4,
+        runs: 16,
         seed: 1,
         shard: None,
         jobs: 2,
         steps: false,
         example: false,
     };
-    g.bench_function("batch of 4 worlds x 2 methods, 2 jobs", |bch| {
+    g.bench_function("batch of 16 worlds x 2 methods, 2 jobs", |bch| {
         bch.iter(|| black_box(run_batch(&spec, &()).expect("runs").len()))
     });
     g.finish();
@@ -262,6 +296,56 @@ fn scaling(c: &mut Criterion) {
             )
         });
     }
+    g.finish();
+
+    // The large swarm: swarm64 (10000 x 10000, 64 UAVs, 100 targets, 200 obstacles), 100 steps
+    // once all 64 have taken off (steps 161-260), recording nothing; criterion reports
+    // UAV-steps per second. Each sample builds its 1e8-cell App (about a second) outside the
+    // timing, so the samples are few and flat.
+    let s = swarmsearch::scenario::parse_with_sets(
+        include_str!("../scenarios/swarm64.ron"),
+        "swarm64.ron".as_ref(),
+        &[],
+    )
+    .expect("valid");
+    let prepared = PreparedWorld::new(&s, 7).expect("world");
+    let airborne = || {
+        let mut app = mission_app(&prepared, &Mtpm, Recording::NOTHING);
+        for _ in 0..160 {
+            app.world_mut().run_schedule(SwarmStep);
+        }
+        app
+    };
+    let flying = |app: &mut bevy_app::App| {
+        let w = app.world_mut();
+        let mut q = w.query::<&swarmsearch::agents::Uav>();
+        q.iter(w).filter(|u| u.mode.flying()).count()
+    };
+    let mut probe = airborne();
+    assert_eq!(flying(&mut probe), 64, "all 64 UAVs fly after 160 steps");
+    for _ in 0..100 {
+        probe.world_mut().run_schedule(SwarmStep);
+    }
+    assert_eq!(flying(&mut probe), 64, "and still fly 100 steps later");
+    drop(probe);
+    let mut g = c.benchmark_group("swarm");
+    g.sample_size(10)
+        .sampling_mode(criterion::SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(1))
+        .measurement_time(Duration::from_secs(8))
+        .throughput(Throughput::Elements(64 * 100));
+    g.bench_function("swarm64 10000x10000, 64 UAVs, 100 steps", |bch| {
+        bch.iter_batched(
+            airborne,
+            |mut app| {
+                for _ in 0..100 {
+                    app.world_mut().run_schedule(SwarmStep);
+                }
+                app
+            },
+            BatchSize::PerIteration,
+        )
+    });
     g.finish();
 }
 
