@@ -34,12 +34,28 @@ pub struct ConstraintInput<'a> {
     pub hard: bool,
 }
 
-/// Smallest distance from `p` to an obstacle boundary.
+/// Smallest distance from `p` to an obstacle boundary (infinite with none): the fold of
+/// `f64::min` over every obstacle's distance, in order. An obstacle certainly farther than the
+/// smallest so far is skipped: its distance would leave the minimum as it is.
 pub fn clearance(obstacles: &[Obstacle], p: DVec2) -> f64 {
+    let mut best = f64::INFINITY;
+    for o in obstacles {
+        if !o.certainly_beyond(p, best) {
+            best = best.min(o.boundary_distance(p));
+        }
+    }
+    best
+}
+
+/// Whether `clearance(obstacles, p) >= margin` (S_o of eq. 2), computing only the distances of
+/// the obstacles that could be within `margin`: the others cannot bring the minimum below it.
+pub fn clear_of(obstacles: &[Obstacle], p: DVec2, margin: f64) -> bool {
     obstacles
         .iter()
+        .filter(|o| !o.certainly_beyond(p, margin))
         .map(|o| o.boundary_distance(p))
         .fold(f64::INFINITY, f64::min)
+        >= margin
 }
 
 /// S_op for a UAV at `cell` heading `heading` (eq. 2): within phi_max of the heading (S_p), on the
@@ -57,7 +73,7 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
     let safe = |d: &IVec2| {
         let p = centre(cell + *d);
         !c.hard
-            || (clearance(c.obstacles, p) >= c.r_safe
+            || (clear_of(c.obstacles, p, c.r_safe)
                 && c.others.iter().all(|o| o.distance(p) >= c.r_safe))
     };
     let options: Vec<IVec2> = in_p.iter().copied().filter(safe).collect();
@@ -85,4 +101,79 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         .min_by(|a, b| turn(*a).total_cmp(&turn(*b)))
         .expect("a map of at least 2x2 cells leaves every cell a neighbour");
     CandidateSet::Fallback(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn plain_clearance(obstacles: &[Obstacle], p: DVec2) -> f64 {
+        obstacles
+            .iter()
+            .map(|o| o.boundary_distance(p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn skipping_far_obstacles_changes_no_clearance_and_no_s_o_answer() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let mut skipped = 0;
+        for case in 0..2000 {
+            let n = rng.random_range(0..40);
+            let obstacles: Vec<Obstacle> = (0..n)
+                .map(|_| Obstacle {
+                    centre: DVec2::new(
+                        rng.random_range(0.0..1000.0),
+                        rng.random_range(0.0..1000.0),
+                    ),
+                    radius: rng.random_range(1.0..60.0),
+                })
+                .collect();
+            // Points anywhere, and points just either side of some obstacle's R_safe ring.
+            let p = if n > 0 && case % 2 == 0 {
+                let o = obstacles[rng.random_range(0..n)];
+                let a = rng.random_range(0.0..std::f64::consts::TAU);
+                let r = o.radius + 4.0 + rng.random_range(-1e-9..1e-9);
+                o.centre + DVec2::new(a.cos(), a.sin()) * r
+            } else {
+                DVec2::new(
+                    rng.random_range(-50.0..1050.0),
+                    rng.random_range(-50.0..1050.0),
+                )
+            };
+            let want = plain_clearance(&obstacles, p);
+            assert_eq!(
+                clearance(&obstacles, p).to_bits(),
+                want.to_bits(),
+                "case {case}"
+            );
+            for margin in [0.0, 4.0, 10.0, 50.0] {
+                assert_eq!(
+                    clear_of(&obstacles, p, margin),
+                    want >= margin,
+                    "case {case}"
+                );
+            }
+            skipped += obstacles
+                .iter()
+                .filter(|o| o.certainly_beyond(p, 4.0))
+                .count();
+        }
+        assert!(
+            skipped > 10_000,
+            "the test must exercise the skip ({skipped})"
+        );
+        // A NaN distance is ignored by the minimum, as before.
+        let nan = [Obstacle {
+            centre: DVec2::new(f64::NAN, 5.0),
+            radius: 3.0,
+        }];
+        let p = DVec2::new(1.0, 1.0);
+        assert_eq!(
+            clearance(&nan, p).to_bits(),
+            plain_clearance(&nan, p).to_bits()
+        );
+        assert!(clear_of(&nan, p, 4.0));
+    }
 }

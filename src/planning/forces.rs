@@ -57,6 +57,9 @@ pub struct ForceInput<'a> {
 pub fn repulsion(f: &ForceInput) -> DVec2 {
     let mut sum = DVec2::ZERO;
     for o in f.obstacles {
+        if o.certainly_beyond(f.pos, f.r_rep) {
+            continue; // beyond R_rep: no repulsion
+        }
         let d = o.boundary_distance(f.pos);
         let m = repulsion_magnitude(d, f.r_safe, f.r_rep);
         if m > 0.0 {
@@ -100,4 +103,56 @@ pub fn attraction(f: &ForceInput) -> DVec2 {
 /// Eq. (12): F = F_rep + F_att.
 pub fn total_force(f: &ForceInput) -> DVec2 {
     repulsion(f) + attraction(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn skipping_obstacles_beyond_r_rep_leaves_the_repulsion_bit_for_bit() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let mut pushed = 0;
+        for case in 0..2000 {
+            let obstacles: Vec<Obstacle> = (0..20)
+                .map(|_| Obstacle {
+                    centre: DVec2::new(rng.random_range(0.0..300.0), rng.random_range(0.0..300.0)),
+                    radius: rng.random_range(1.0..50.0),
+                })
+                .collect();
+            let pos = DVec2::new(rng.random_range(0.0..300.0), rng.random_range(0.0..300.0));
+            let f = ForceInput {
+                pos,
+                r_safe: 4.0,
+                r_rep: 10.0,
+                r_atk: 5.0,
+                r_uav: 50.0,
+                obstacles: &obstacles,
+                others: &[],
+                targets: &[],
+                edges: None,
+                home: None,
+            };
+            // Eq. (10) over every obstacle, none skipped.
+            let mut want = DVec2::ZERO;
+            for o in &obstacles {
+                let m = repulsion_magnitude(o.boundary_distance(pos), 4.0, 10.0);
+                if m > 0.0 {
+                    want += (pos - o.centre).normalize_or_zero() * m;
+                }
+            }
+            let got = repulsion(&f);
+            pushed += usize::from(want != DVec2::ZERO);
+            assert_eq!(
+                (got.x.to_bits(), got.y.to_bits()),
+                (want.x.to_bits(), want.y.to_bits()),
+                "case {case}"
+            );
+        }
+        assert!(
+            pushed > 100,
+            "some positions must be within R_rep ({pushed})"
+        );
+    }
 }

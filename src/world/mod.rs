@@ -26,6 +26,17 @@ impl Obstacle {
     pub fn boundary_distance(&self, p: DVec2) -> f64 {
         p.distance(self.centre) - self.radius
     }
+
+    /// Whether `p` is certainly more than `reach` from the boundary: a bounding-box test, true
+    /// only when `p` is outside the box a cell wider than radius + reach, so that
+    /// [`Self::boundary_distance`] (at least the box's half side minus the radius) exceeds
+    /// `reach` by far more than its rounding. Lets a loop skip the square root of an obstacle
+    /// that cannot matter; false for a NaN, so such a distance is still computed.
+    #[inline]
+    pub fn certainly_beyond(&self, p: DVec2, reach: f64) -> bool {
+        let d = (p - self.centre).abs();
+        d.x.max(d.y) > self.radius + reach + 1.0
+    }
 }
 
 /// A return point.
@@ -55,9 +66,6 @@ pub struct WorldSpec {
 impl WorldSpec {
     /// Smallest distance from `p` to any obstacle boundary (infinite with no obstacles).
     pub fn clearance(&self, p: DVec2) -> f64 {
-        self.obstacles
-            .iter()
-            .map(|o| o.boundary_distance(p))
-            .fold(f64::INFINITY, f64::min)
+        crate::planning::constraints::clearance(&self.obstacles, p)
     }
 }
