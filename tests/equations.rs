@@ -972,6 +972,7 @@ fn geodesic_goes_around_an_obstacle_and_descent_reaches_the_airport() {
 #[test]
 fn pheromone_lazy_rise_by_hand() {
     let mut m = PheromoneMap::new(10, 0.1, 1.0, 0.0005);
+    let mut c = CoverageMap::new(10);
     // Starts at (0.1 + 1.0) / 2 = 0.55, then min(1, 0.55 + 0.0005 n).
     for (n, v) in [
         (0u32, 0.55),
@@ -981,29 +982,34 @@ fn pheromone_lazy_rise_by_hand() {
         (900, 1.0),
         (5000, 1.0),
     ] {
-        assert_close!(f64::from(m.get(3, n)), v, 1e-6);
+        assert_close!(f64::from(m.get(&c, 3, n)), v, 1e-6);
     }
-    // A write at step 100 with factor 0.5: (0.55 + 0.05) * 0.5 = 0.3, then it rises from there.
-    m.scale_span(2, &[0.5, 1.0], 100);
-    assert_close!(f64::from(m.get(2, 100)), 0.3, 1e-6);
-    assert_close!(f64::from(m.get(2, 300)), 0.4, 1e-6);
-    assert_close!(f64::from(m.get(3, 100)), 0.6, 1e-6);
-    assert_close!(f64::from(m.get(3, 200)), 0.65, 1e-6);
+    // A search at step 100 with factor 0.5: (0.55 + 0.05) * 0.5 = 0.3, then it rises from there.
+    m.scale_span(&mut c, 2, &[0.5, 1.0], 100);
+    assert_close!(f64::from(m.get(&c, 2, 100)), 0.3, 1e-6);
+    assert_close!(f64::from(m.get(&c, 2, 300)), 0.4, 1e-6);
+    assert_close!(f64::from(m.get(&c, 3, 100)), 0.6, 1e-6);
+    assert_close!(f64::from(m.get(&c, 3, 200)), 0.65, 1e-6);
     // Clamped at aco_min: 0.6 * 0.01 = 0.006 -> 0.1.
-    m.scale_span(5, &[0.01], 100);
-    assert_close!(f64::from(m.get(5, 100)), 0.1, 1e-7);
-    assert_close!(f64::from(m.get(5, 110)), 0.105, 1e-6);
+    m.scale_span(&mut c, 5, &[0.01], 100);
+    assert_close!(f64::from(m.get(&c, 5, 100)), 0.1, 1e-7);
+    assert_close!(f64::from(m.get(&c, 5, 110)), 0.105, 1e-6);
     // Clamped at aco_max before the factor: 1.0 * 0.9 at step 2000.
-    m.scale_span(7, &[0.9], 2000);
-    assert_close!(f64::from(m.get(7, 2000)), 0.9, 1e-6);
+    m.scale_span(&mut c, 7, &[0.9], 2000);
+    assert_close!(f64::from(m.get(&c, 7, 2000)), 0.9, 1e-6);
     // Untouched cells stay at the eager value.
-    assert_close!(f64::from(m.get(0, 2000)), 1.0, 1e-7);
+    assert_close!(f64::from(m.get(&c, 0, 2000)), 1.0, 1e-7);
+    // The searches are the coverage: cells 2, 3, 5 and 7, each at its last search's step.
+    assert_eq!(c.count(), 4);
+    let steps: Vec<u32> = (0..10).map(|i| c.last_search(i)).collect();
+    assert_eq!(steps, [0, 0, 100, 100, 0, 100, 0, 2000, 0, 0]);
 }
 
 #[test]
 fn pheromone_lazy_matches_eager_reference() {
     let (cells, min, max, rise) = (300usize, 0.1, 1.0, 0.002);
     let mut lazy = PheromoneMap::new(cells, min, max, rise);
+    let mut cov = CoverageMap::new(cells);
     let mut eager = vec![(min + max) / 2.0; cells];
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(99);
     for k in 1..=1500u32 {
@@ -1014,7 +1020,7 @@ fn pheromone_lazy_matches_eager_reference() {
             let start = rng.random_range(0..cells);
             let n = rng.random_range(1..=(cells - start).min(40));
             let factors: Vec<f32> = (0..n).map(|_| rng.random_range(0.5f32..1.0)).collect();
-            lazy.scale_span(start, &factors, k);
+            lazy.scale_span(&mut cov, start, &factors, k);
             for (j, f) in factors.iter().enumerate() {
                 let v = &mut eager[start + j];
                 *v = (*v * f64::from(*f)).max(min);
@@ -1022,49 +1028,71 @@ fn pheromone_lazy_matches_eager_reference() {
         }
         if k % 7 == 0 || k > 1490 {
             for (i, e) in eager.iter().enumerate() {
-                let l = f64::from(lazy.get(i, k));
+                let l = f64::from(lazy.get(&cov, i, k));
                 assert!(
                     (l - e).abs() <= 2e-5,
                     "cell {i} step {k}: lazy {l}, eager {e}"
                 );
-                assert!((min as f32..=max as f32).contains(&lazy.get(i, k)));
+                assert!((min as f32..=max as f32).contains(&lazy.get(&cov, i, k)));
             }
         }
     }
 }
 
 #[test]
-fn coverage_mark_span_counts_each_cell_once() {
+fn coverage_counts_each_searched_cell_once() {
+    let mut m = PheromoneMap::new(300, 0.1, 1.0, 0.001);
     let mut c = CoverageMap::new(300);
-    c.mark_span(60, 10);
+    let ones = [1.0f32; 300];
+    let mut search = |c: &mut CoverageMap, start: usize, n: usize, k: u32| {
+        m.scale_span(c, start, &ones[..n], k);
+    };
+    search(&mut c, 60, 10, 1);
     assert_eq!(c.count(), 10);
-    // 62..132 overlaps 60..70 and crosses the words at 64 and 128: union 60..132 = 72 cells.
-    c.mark_span(62, 70);
+    // 62..132 overlaps 60..70: union 60..132 = 72 cells.
+    search(&mut c, 62, 70, 2);
     assert_eq!(c.count(), 72);
-    c.mark_span(128, 64);
+    search(&mut c, 128, 64, 3);
     assert_eq!(c.count(), 72 + (192 - 132));
-    c.mark_span(0, 0);
+    search(&mut c, 0, 0, 4);
     assert_eq!(c.count(), 132);
-    c.mark_span(0, 300);
+    search(&mut c, 0, 300, 5);
     assert_eq!(c.count(), 300);
     assert_close!(c.rate(), 1.0, 0.0);
 
+    // Random spans against a plain reference, through the sensing loop's fused update too.
+    let mut m = PheromoneMap::new(1000, 0.1, 1.0, 0.001);
     let mut c = CoverageMap::new(1000);
-    let mut reference = vec![false; 1000];
+    let mut log_p = vec![0.0f32; 1000];
+    let mut reference = vec![0u32; 1000];
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
-    for _ in 0..2000 {
+    for k in 1..=2000u32 {
         let start = rng.random_range(0..1000usize);
         let n = rng.random_range(0..=(1000 - start).min(150));
-        c.mark_span(start, n);
-        for r in &mut reference[start..start + n] {
-            *r = true;
+        let f = vec![0.9f32; n];
+        if k % 2 == 0 {
+            m.scale_span(&mut c, start, &f, k);
+        } else {
+            m.scale_span_and_search(&mut c, start, &f, k, &mut log_p[start..], &f);
         }
-        assert_eq!(c.count(), reference.iter().filter(|&&b| b).count() as u64);
+        reference[start..start + n].fill(k);
+        assert_eq!(
+            c.count(),
+            reference.iter().filter(|&&s| s > 0).count() as u64
+        );
     }
     for (i, &r) in reference.iter().enumerate() {
-        assert_eq!(c.is_searched(i), r, "cell {i}");
+        assert_eq!(c.is_searched(i), r > 0, "cell {i}");
+        assert_eq!(c.last_search(i), r, "cell {i}");
     }
     assert_close!(c.rate(), c.count() as f64 / 1000.0, 1e-15);
+}
+
+#[test]
+#[should_panic(expected = "from step 1")]
+fn a_search_at_step_0_is_refused() {
+    let mut m = PheromoneMap::new(10, 0.1, 1.0, 0.001);
+    m.scale_span(&mut CoverageMap::new(10), 0, &[0.5], 0);
 }
 
 // ---------------------------------------------------------------------------------------------

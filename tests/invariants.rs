@@ -118,8 +118,9 @@ fn check_mission(prepared: &Arc<PreparedWorld>, method: &'static dyn PriorMethod
         // Pheromone within [aco_min, aco_max].
         {
             let aco = app.world().resource::<PheromoneMap>();
+            let searched = app.world().resource::<CoverageMap>();
             for &i in &sample {
-                let v = aco.get(i, k);
+                let v = aco.get(searched, i, k);
                 assert!(
                     (p.aco_min as f32..=p.aco_max as f32).contains(&v),
                     "step {k}: Aco[{i}] = {v}"

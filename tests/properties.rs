@@ -98,8 +98,9 @@ proptest! {
             prop_assert!(prob.sum.is_finite() && prob.sum <= last_sum * (1.0 + 1e-12), "step {k}: sum P rose");
             last_sum = prob.sum;
             let aco = app.world().resource::<PheromoneMap>();
+            let searched = app.world().resource::<CoverageMap>();
             for i in (0..(p.width * p.height) as usize).step_by(31) {
-                let v = aco.get(i, k);
+                let v = aco.get(searched, i, k);
                 prop_assert!((p.aco_min as f32..=p.aco_max as f32).contains(&v), "step {k}: Aco {v}");
             }
             let cov = app.world().resource::<CoverageMap>().count();

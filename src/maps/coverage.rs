@@ -1,11 +1,22 @@
-//! The coverage map behind r_cov of eq. (16): a bitset of searched cells and its running count.
+//! The coverage map behind r_cov of eq. (16): the step at which each cell was last searched, and
+//! how many cells have been searched.
+//!
+//! The pheromone map's lazy rise (eq. 8, `maps/pheromone.rs`) counts the steps since a cell's
+//! last search, so the two maps share these steps: a search writes its step here once, and both
+//! the coverage count and the pheromone read it. Steps start at 1 (the clock advances before
+//! sensing), so 0 means "never searched".
 
 use bevy_ecs::prelude::Resource;
 
-/// Searched cells, one bit each, and how many are set.
+/// Maps of at most this many cells keep their steps on huge pages (128 MiB of them).
+const EAGER_CELLS: usize = 1 << 25;
+
+/// Each cell's last search step (0: never) and how many cells have been searched.
 #[derive(Debug, Clone, Resource)]
 pub struct CoverageMap {
-    bits: Vec<u64>,
+    /// Step of each cell's last search (i32, so the pheromone's rise converts to f32 in vector
+    /// lanes); 0 before the first.
+    last: Vec<i32>,
     count: u64,
     cells: u64,
 }
@@ -14,36 +25,31 @@ impl CoverageMap {
     /// An unsearched map of `cells` cells.
     pub fn new(cells: usize) -> Self {
         Self {
-            bits: vec![0; cells.div_ceil(64)],
+            // Up to EAGER_CELLS the steps are written out on huge pages (a wide map's disc rows
+            // are then no TLB misses, and no page is first touched mid-mission: 4000 x 4000
+            // steps 1.6-2x faster); above it they stay lazily zeroed 4 KiB pages, so the
+            // unvisited area of a huge map is never materialised (10000 x 10000 keeps 12.4 B
+            // a cell instead of 16.2).
+            last: if cells <= EAGER_CELLS {
+                super::pages::filled(cells, 0)
+            } else {
+                vec![0; cells]
+            },
             count: 0,
             cells: cells as u64,
         }
     }
 
-    /// Mark cells `start .. start + n` searched.
-    #[inline(always)]
-    pub fn mark_span(&mut self, start: usize, n: usize) {
-        let (mut i, end) = (start, start + n);
-        while i < end {
-            let word = i / 64;
-            let lo = i % 64;
-            let hi = (end - word * 64).min(64);
-            let mask = if hi - lo == 64 {
-                u64::MAX
-            } else {
-                ((1u64 << (hi - lo)) - 1) << lo
-            };
-            let w = &mut self.bits[word];
-            self.count += u64::from((mask & !*w).count_ones());
-            *w |= mask;
-            i = word * 64 + hi;
-        }
+    /// The step of cell `i`'s last search, 0 if it has never been searched.
+    #[inline]
+    pub fn last_search(&self, i: usize) -> u32 {
+        self.last[i] as u32
     }
 
     /// Whether cell `i` is searched.
     #[inline]
     pub fn is_searched(&self, i: usize) -> bool {
-        self.bits[i / 64] >> (i % 64) & 1 == 1
+        self.last[i] != 0
     }
 
     /// Searched cells.
@@ -55,41 +61,27 @@ impl CoverageMap {
     pub fn rate(&self) -> f64 {
         self.count as f64 / self.cells as f64
     }
-}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{RngExt, SeedableRng};
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.last.len()
+    }
 
-    #[test]
-    fn marking_spans_equals_marking_cells_one_by_one() {
-        let cells = 1000;
-        let mut map = CoverageMap::new(cells);
-        let mut reference = vec![false; cells];
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
-        // Word edges first, then random spans.
-        let mut spans = vec![
-            (0, 1),
-            (63, 1),
-            (63, 2),
-            (64, 64),
-            (0, 64),
-            (127, 130),
-            (999, 1),
-        ];
-        for _ in 0..500 {
-            let start = rng.random_range(0..cells);
-            spans.push((start, rng.random_range(1..=(cells - start).min(200))));
-        }
-        for (start, n) in spans {
-            map.mark_span(start, n);
-            reference[start..start + n].fill(true);
-            let count = reference.iter().filter(|&&c| c).count() as u64;
-            assert_eq!(map.count(), count, "after ({start}, {n})");
-        }
-        for (i, &c) in reference.iter().enumerate() {
-            assert_eq!(map.is_searched(i), c, "cell {i}");
-        }
+    /// Whether the map has no cells.
+    pub fn is_empty(&self) -> bool {
+        self.last.is_empty()
+    }
+
+    /// The steps of cells `start .. start + n`, for a search to read and write (the pheromone's
+    /// span update, which also counts the cells it finds unsearched: [`Self::add_searched`]).
+    #[inline(always)]
+    pub(crate) fn steps_mut(&mut self, start: usize, n: usize) -> &mut [i32] {
+        &mut self.last[start..start + n]
+    }
+
+    /// `n` more cells searched for the first time.
+    #[inline(always)]
+    pub(crate) fn add_searched(&mut self, n: u32) {
+        self.count += u64::from(n);
     }
 }

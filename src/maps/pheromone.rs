@@ -1,21 +1,19 @@
 //! The pheromone map, eqs. (8)-(9), with the global rise applied lazily.
 //!
 //! Every cell rises by Aco_rise each step (before sensing) and stays in [aco_min, aco_max]. Adding
-//! the rise cell by cell would cost Lx*Ly per step; instead each cell keeps the step of its last
-//! write, and the clamped rise since then is applied when the cell is read or written. The values
-//! are exactly those of the eager rule: `min(aco_max, v + rise * (k - last))`.
+//! the rise cell by cell would cost Lx*Ly per step; instead the rise since a cell's last write is
+//! applied when the cell is read or written. A cell is written only by a search, so the step of
+//! its last write is the step of its last search, which the coverage map keeps
+//! ([`CoverageMap::last_search`]): the two maps share it. The values are exactly those of the
+//! eager rule: `min(aco_max, v + rise * (k - last))`.
 
+use super::CoverageMap;
 use bevy_ecs::prelude::Resource;
 
-/// Maps of at most this many cells keep their last-write steps on huge pages (128 MiB of them).
-const EAGER_CELLS: usize = 1 << 25;
-
-/// Pheromone values with the step of their last write.
+/// Pheromone values as of each cell's last search (the coverage map has its step).
 #[derive(Debug, Clone, Resource)]
 pub struct PheromoneMap {
     value: Vec<f32>,
-    /// Step of each cell's last write (i32, so the rise converts to f32 in vector lanes).
-    last: Vec<i32>,
     min: f32,
     max: f32,
     rise: f32,
@@ -27,50 +25,50 @@ impl PheromoneMap {
         let init = ((min + max) / 2.0) as f32;
         Self {
             value: super::pages::filled(cells, init),
-            // Up to EAGER_CELLS the steps are written out on huge pages (a wide map's disc rows
-            // are then no TLB misses, and no page is first touched mid-mission: 4000 x 4000
-            // steps 1.6-2x faster); above it they stay lazily zeroed 4 KiB pages, so the
-            // unvisited area of a huge map is never materialised (10000 x 10000 keeps 12.6 B
-            // a cell instead of 16.2).
-            last: if cells <= EAGER_CELLS {
-                super::pages::filled(cells, 0)
-            } else {
-                vec![0; cells]
-            },
             min: min as f32,
             max: max as f32,
             rise: rise as f32,
         }
     }
 
-    /// Aco of cell `i` at step `k` (the rise of steps `last+1 ..= k` included).
+    /// Aco of cell `i` at step `k` (the rise of steps `last+1 ..= k` included, `last` the
+    /// cell's last search in `cov`).
     #[inline]
-    pub fn get(&self, i: usize, k: u32) -> f32 {
-        let steps = (k as i32 - self.last[i]) as f32;
+    pub fn get(&self, cov: &CoverageMap, i: usize, k: u32) -> f32 {
+        let steps = (k as i32 - cov.last_search(i) as i32) as f32;
         (self.value[i] + self.rise * steps).min(self.max)
     }
 
-    /// Multiply cells `start .. start + n` by `factors` at step `k` (eq. 9), clamped to aco_min.
+    /// Search cells `start .. start + n` at step `k >= 1`: multiply them by `factors` (eq. 9),
+    /// clamped to aco_min, and record the search in `cov` (their step becomes `k`; those never
+    /// searched before are counted).
     #[inline(always)]
-    pub fn scale_span(&mut self, start: usize, factors: &[f32], k: u32) {
+    pub fn scale_span(&mut self, cov: &mut CoverageMap, start: usize, factors: &[f32], k: u32) {
+        assert!(
+            k >= 1,
+            "searches happen from step 1 (0 means never searched)"
+        );
         let n = factors.len();
         let scale = self.scaler(k);
-        let (vals, last) = (
-            &mut self.value[start..start + n],
-            &mut self.last[start..start + n],
-        );
+        let vals = &mut self.value[start..start + n];
+        let last = cov.steps_mut(start, n);
+        let mut fresh = 0;
         for ((v, l), f) in vals.iter_mut().zip(last.iter_mut()).zip(factors) {
+            fresh += u32::from(*l == 0);
             scale(v, l, *f);
         }
+        cov.add_searched(fresh);
     }
 
     /// [`Self::scale_span`] and, in the same loop, the search update ln P += ln f of the
     /// probability map (`log_p` from the span's first cell, `log_f` the kernel's row; the
-    /// running sum's part is `ProbabilityMap::account_search`). One loop and one remainder per
-    /// disc row instead of two; the same operations on every cell.
+    /// running sum's part is `ProbabilityMap::account_search`). One loop per disc row for the
+    /// three maps: the pheromone, the search steps shared with the coverage count, and ln P.
+    /// The caller ensures `k >= 1` (the sensing system asserts it per disc).
     #[inline(always)]
     pub fn scale_span_and_search(
         &mut self,
+        cov: &mut CoverageMap,
         start: usize,
         factors: &[f32],
         k: u32,
@@ -79,15 +77,19 @@ impl PheromoneMap {
     ) {
         let n = factors.len();
         let scale = self.scaler(k);
-        let (vals, last) = (
-            &mut self.value[start..start + n],
-            &mut self.last[start..start + n],
-        );
+        let vals = &mut self.value[start..start + n];
+        let last = cov.steps_mut(start, n);
         let (log_p, log_f) = (&mut log_p[..n], &log_f[..n]);
+        // Counting the cells first searched here is a compare and an add in the same vector
+        // loop (the step is loaded anyway); it replaced a separate coverage bitset whose marking
+        // cost 3 ms of a 55 ms mission.
+        let mut fresh = 0;
         for i in 0..n {
+            fresh += u32::from(last[i] == 0);
             scale(&mut vals[i], &mut last[i], factors[i]);
             log_p[i] += log_f[i];
         }
+        cov.add_searched(fresh);
     }
 
     /// Eq. (9) on one cell at step `k`: the lazy rise since its last write (capped at aco_max),

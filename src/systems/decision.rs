@@ -2,7 +2,7 @@
 //! |F| > 0, else eq. (14)'s roulette (MODEL.md section 6). Every UAV decides on the same snapshot.
 
 use crate::agents::{Steering, Uav, UavId, UavRng, flying_positions, others_of};
-use crate::maps::{Crescents, PheromoneMap, ProbabilityMap, cell_index};
+use crate::maps::{CoverageMap, Crescents, PheromoneMap, ProbabilityMap, cell_index};
 use crate::metrics::Recorder;
 use crate::planning::constraints::{CandidateSet, ConstraintInput, candidate_set};
 use crate::planning::decision::{
@@ -25,6 +25,7 @@ pub fn decide(
     p: Res<Params>,
     prob: Res<ProbabilityMap>,
     aco: Res<PheromoneMap>,
+    cov: Res<CoverageMap>,
     crescents: Option<Res<Crescents>>,
     mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
@@ -78,11 +79,11 @@ pub fn decide(
                     opts.iter()
                         .map(|&d| match (p.scoring, crescents.as_deref()) {
                             (Scoring::Crescent, Some(cr)) => {
-                                crescent_log_weight(&prob, &aco, &p, cr, uav.cell, d, k)
+                                crescent_log_weight(&prob, (&aco, &cov), &p, cr, uav.cell, d, k)
                             }
                             _ => {
                                 let c = scored_cell(uav.cell, d, p.lookahead, p.width, p.height);
-                                roulette_log_weight(&prob, &aco, &p, c, k)
+                                roulette_log_weight(&prob, (&aco, &cov), &p, c, k)
                             }
                         }),
                 );
@@ -102,14 +103,14 @@ pub fn decide(
 /// ln of eq. (14)'s numerator at cell `c`: alpha ln P + beta ln Aco.
 pub fn roulette_log_weight(
     prob: &ProbabilityMap,
-    aco: &PheromoneMap,
+    (aco, cov): (&PheromoneMap, &CoverageMap),
     p: &Params,
     c: IVec2,
     k: u32,
 ) -> f64 {
     let i = cell_index(p.width, c.x, c.y);
     let lp = f64::from(prob.log_p[i]);
-    let la = libm::log(f64::from(aco.get(i, k)));
+    let la = libm::log(f64::from(aco.get(cov, i, k)));
     let a = if p.alpha == 0.0 { 0.0 } else { p.alpha * lp };
     a + p.beta * la
 }
@@ -118,7 +119,7 @@ pub fn roulette_log_weight(
 /// the sensor disc) + beta ln Aco(destination). The sum is a log-sum-exp, exact far from the bands.
 pub fn crescent_log_weight(
     prob: &ProbabilityMap,
-    aco: &PheromoneMap,
+    (aco, cov): (&PheromoneMap, &CoverageMap),
     p: &Params,
     crescents: &Crescents,
     cell: IVec2,
@@ -142,7 +143,11 @@ pub fn crescent_log_weight(
         max + libm::log(cells.map(|l| libm::exp(l - max)).sum::<f64>())
     };
     let dest = cell + d;
-    let la = libm::log(f64::from(aco.get(cell_index(p.width, dest.x, dest.y), k)));
+    let la = libm::log(f64::from(aco.get(
+        cov,
+        cell_index(p.width, dest.x, dest.y),
+        k,
+    )));
     let a = if p.alpha == 0.0 { 0.0 } else { p.alpha * mass };
     a + p.beta * la
 }

@@ -42,8 +42,8 @@ pub fn sense(
     }
 }
 
-/// One UAV's disc at `cell` in step `k`: the search update of P and eq. (9) on Aco over every
-/// on-map cell within R_uav, and those cells marked searched. Runs in the widest vector lanes the
+/// One UAV's disc at `cell` in step `k >= 1`: the search update of P and eq. (9) on Aco over
+/// every on-map cell within R_uav, and those cells marked searched at step `k`. Runs in the widest vector lanes the
 /// CPU has (`maps::lanes`); `benches/mission.rs` measures this very function against its floor.
 #[inline(always)]
 pub fn sense_disc(
@@ -54,6 +54,10 @@ pub fn sense_disc(
     cell: IVec2,
     k: u32,
 ) {
+    assert!(
+        k >= 1,
+        "sensing happens from step 1 (a step of 0 means never searched)"
+    );
     crate::maps::lanes::wide(
         #[inline(always)]
         || {
@@ -70,13 +74,13 @@ pub fn sense_disc(
                     // sensing without the sum 28.1-30.3 -> 26.4-27.1 ms a mission).
                     prob.account_search(start, &kernel.removed_p[k0..k0 + n]);
                     aco.scale_span_and_search(
+                        cov,
                         start,
                         &kernel.aco[k0..k0 + n],
                         k,
                         &mut prob.log_p[start..],
                         &kernel.log_p[k0..k0 + n],
                     );
-                    cov.mark_span(start, n);
                 },
             )
         },
