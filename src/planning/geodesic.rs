@@ -44,9 +44,78 @@ pub struct FreeMask {
     bits: Vec<u64>,
 }
 
+/// Clear bits `lo..hi` of a bit vector (bit i is bit i % 64 of word i / 64).
+fn clear_bits(bits: &mut [u64], lo: usize, hi: usize) {
+    let mut i = lo;
+    while i < hi {
+        let (word, bit) = (i / 64, i % 64);
+        let n = (hi - i).min(64 - bit);
+        let mask = if n == 64 {
+            u64::MAX
+        } else {
+            ((1u64 << n) - 1) << bit
+        };
+        bits[word] &= !mask;
+        i += n;
+    }
+}
+
 impl FreeMask {
     /// Rasterise the obstacles' R_safe margins: each obstacle touches only its bounding box.
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
+        let (w, h) = (world.width as i64, world.height as i64);
+        let mut bits = vec![u64::MAX; ((w * h) as usize).div_ceil(64)];
+        for o in &world.obstacles {
+            let reach = o.radius + r_safe;
+            let x0 = ((o.centre.x - reach).floor() as i64).clamp(0, w);
+            let x1 = ((o.centre.x + reach).ceil() as i64).clamp(0, w);
+            let y0 = ((o.centre.y - reach).floor() as i64).clamp(0, h);
+            let y1 = ((o.centre.y + reach).ceil() as i64).clamp(0, h);
+            if x1 <= x0 {
+                continue;
+            }
+            for y in y0..y1 {
+                // A cell is blocked where its centre is within R_safe of the boundary. Along a
+                // row that test is monotone in |dx| (every operation of the distance rounds
+                // monotonically, and the cell nearest the centre has the smallest |dx|), so the
+                // blocked cells of a row are one run around that cell: two binary searches find
+                // its ends, testing the very predicate the plain loop tests at each cell.
+                let blocked = |x: i64| {
+                    let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                    o.boundary_distance(c) < r_safe
+                };
+                let xc = (o.centre.x.floor() as i64).clamp(x0, x1 - 1);
+                if !blocked(xc) {
+                    continue;
+                }
+                let (mut lo, mut hi) = (x0, xc);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if blocked(mid) { hi = mid } else { lo = mid + 1 }
+                }
+                let first = lo;
+                let (mut lo, mut hi) = (xc, x1 - 1);
+                while lo < hi {
+                    let mid = lo + (hi - lo + 1) / 2;
+                    if blocked(mid) { lo = mid } else { hi = mid - 1 }
+                }
+                clear_bits(
+                    &mut bits,
+                    (y * w + first) as usize,
+                    (y * w + lo + 1) as usize,
+                );
+            }
+        }
+        Self {
+            width: world.width,
+            height: world.height,
+            bits,
+        }
+    }
+
+    /// [`Self::new`] cell by cell over each obstacle's box: the definition (for the tests).
+    #[cfg(test)]
+    pub(crate) fn plain(world: &WorldSpec, r_safe: f64) -> Self {
         let (w, h) = (world.width as i64, world.height as i64);
         let mut bits = vec![u64::MAX; ((w * h) as usize).div_ceil(64)];
         for o in &world.obstacles {
@@ -307,4 +376,59 @@ pub(super) fn dial_costs(mask: &FreeMask, sources: &[usize]) -> Vec<u32> {
         slot = if slot + 1 == ring { 0 } else { slot + 1 };
     }
     best
+}
+
+#[cfg(test)]
+mod free_mask_tests {
+    use super::*;
+    use crate::world::Obstacle;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn the_row_runs_block_exactly_the_cells_the_plain_loop_blocks() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        let mut blocked = 0;
+        for case in 0..400 {
+            let (w, h) = (rng.random_range(1..140u32), rng.random_range(1..90u32));
+            let (fw, fh) = (f64::from(w), f64::from(h));
+            let n = rng.random_range(0..12);
+            let obstacles = (0..n)
+                .map(|_| {
+                    // Centres on and off the map, some on cell corners and centres exactly.
+                    let mut c = DVec2::new(
+                        rng.random_range(-30.0..fw + 30.0),
+                        rng.random_range(-30.0..fh + 30.0),
+                    );
+                    match rng.random_range(0..3) {
+                        0 => c = c.floor(),
+                        1 => c = c.floor() + 0.5,
+                        _ => {}
+                    }
+                    let radius = match rng.random_range(0..3) {
+                        0 => rng.random_range(0.01..1.0),
+                        1 => f64::from(rng.random_range(1..30)),
+                        _ => rng.random_range(1.0..80.0),
+                    };
+                    Obstacle { centre: c, radius }
+                })
+                .collect();
+            let world = WorldSpec {
+                width: w,
+                height: h,
+                airports: vec![],
+                obstacles,
+                targets: vec![],
+            };
+            let r_safe = [0.0, 0.5, 2.0, 4.0, 4.5][case % 5];
+            let (got, want) = (
+                FreeMask::new(&world, r_safe),
+                FreeMask::plain(&world, r_safe),
+            );
+            for i in 0..got.len() {
+                assert_eq!(got.is_free(i), want.is_free(i), "case {case}: cell {i}");
+                blocked += usize::from(!want.is_free(i));
+            }
+        }
+        assert!(blocked > 10_000, "the cases must block cells ({blocked})");
+    }
 }

@@ -17,13 +17,36 @@ use glam::{DVec2, IVec2};
 /// Sweep pairs (down, then up) after which the cell-by-cell flood takes over.
 const MAX_SWEEPS: usize = 32;
 
+/// The cells a flood reached: a bit a cell, each map row starting a word.
+#[derive(Debug, Clone)]
+pub struct Reached {
+    rows: Vec<u64>,
+    words: usize,
+    width: usize,
+}
+
+impl Reached {
+    /// Whether cell `i` (row-major) was reached.
+    #[inline]
+    pub fn contains(&self, i: usize) -> bool {
+        let (x, y) = (i % self.width, i / self.width);
+        self.rows[y * self.words + x / 64] >> (x % 64) & 1 == 1
+    }
+
+    /// One flag a cell, row-major.
+    pub fn to_vec(&self) -> Vec<bool> {
+        let h = self.rows.len() / self.words.max(1);
+        (0..self.width * h).map(|i| self.contains(i)).collect()
+    }
+}
+
 /// Cells reachable from the cells of `from` through free cells (8-neighbour, no corner cutting).
-pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Vec<bool> {
+pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Reached {
     connected_within(mask, from, MAX_SWEEPS)
 }
 
 /// [`connected_from`] with at most `max_sweeps` sweep pairs before the cell-by-cell flood.
-fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Vec<bool> {
+fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Reached {
     let (w, h) = (mask.width as usize, mask.height as usize);
     let words = w.div_ceil(64);
     // Row-aligned copies of the free mask: row y is words y*words .. (y+1)*words, bit x%64 of
@@ -69,17 +92,22 @@ fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Vec<b
             break;
         }
     }
-    let mut seen = crate::maps::pages::filled(w * h, false);
-    for y in 0..h {
-        for x in 0..w {
-            seen[y * w + x] = reach[y * words + x / 64] >> (x % 64) & 1 == 1;
-        }
-    }
+    let mut reached = Reached {
+        rows: reach,
+        words,
+        width: w,
+    };
     if !settled {
+        // The rare maze: finish cell by cell from what the sweeps reached.
+        let mut seen = reached.to_vec();
         let seeds: Vec<usize> = (0..w * h).filter(|&i| seen[i]).collect();
         flood(mask, &seeds, &mut seen);
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
+            let (x, y) = (i % w, i / w);
+            reached.rows[y * words + x / 64] |= 1u64 << (x % 64);
+        }
     }
-    seen
+    reached
 }
 
 /// Buffers for one row's fill.
@@ -219,7 +247,7 @@ mod tests {
                 let want = reference(&mask, &airports);
                 assert!(want.iter().any(|&b| b), "some cell is reached");
                 for sweeps in [MAX_SWEEPS, 1, 0] {
-                    let got = connected_within(&mask, &airports, sweeps);
+                    let got = connected_within(&mask, &airports, sweeps).to_vec();
                     let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
                     assert_eq!(differ, 0, "{w}x{h}, {n} obstacles, {sweeps} sweeps");
                 }

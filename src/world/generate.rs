@@ -134,7 +134,7 @@ fn draw(
         let reached = connected_from(&free, &world.airports[..1]);
         let cell = |q: DVec2| free.index_of(q);
         for (j, a) in world.airports.iter().enumerate() {
-            if !cell(*a).is_some_and(|c| reached[c]) {
+            if !cell(*a).is_some_and(|c| reached.contains(c)) {
                 return Err(format!("airport {j} is sealed off by obstacles"));
             }
         }
@@ -142,7 +142,7 @@ fn draw(
             let sealed = t
                 .samples(ORBIT_SAMPLES)
                 .filter_map(cell)
-                .any(|c| free.is_free(c) && !reached[c]);
+                .any(|c| free.is_free(c) && !reached.contains(c));
             if sealed {
                 return Err(format!(
                     "target {i}'s orbit is sealed off from the airports"
