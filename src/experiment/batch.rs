@@ -7,7 +7,6 @@ use crate::prepared::PreparedWorld;
 use crate::runner::{MissionOutput, RunSummary, run_mission};
 use crate::scenario::Scenario;
 use crate::seeds::world_seed;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -266,78 +265,100 @@ pub fn run_batch_with(
         .num_threads(spec.jobs.max(1))
         .build()
         .map_err(|_| BatchError::Pool(spec.jobs))?;
-    let per_task: Vec<Result<Option<RunResult>, BatchError>> = pool.install(|| {
-        tasks
-            .par_iter()
-            .map(|&(world, method)| {
-                let w = world.index;
-                let slot = || world.prepared.lock().unwrap_or_else(|e| e.into_inner());
-                // The world's last task releases it (runs still holding an Arc keep theirs).
-                let done = || {
-                    if world.left.fetch_sub(1, Ordering::AcqRel) == 1 {
-                        slot().take();
-                    }
-                };
-                if stop.load(Ordering::Relaxed) {
-                    done();
-                    return Ok(None);
-                }
-                let prepared = {
-                    let mut held = slot();
-                    match &*held {
-                        Some(p) => Ok(p.clone()),
-                        // Prepared under the lock: a second task of this world waits for it.
-                        None => PreparedWorld::new(&spec.scenario, world.seed).inspect(|p| {
-                            *held = Some(p.clone());
-                        }),
-                    }
-                };
-                let prepared = match prepared {
-                    Ok(p) => p,
-                    Err(source) => {
-                        done();
-                        return Err(BatchError::Generate {
-                            world: w,
-                            seed: world.seed,
-                            source,
-                        });
-                    }
-                };
-                let keep = spec.steps || (spec.example && w == 0);
-                let recording = Recording {
-                    steps: keep,
-                    tracks: spec.example && w == 0,
-                    search_rate_each_step: keep,
-                };
-                let out = run_mission(&prepared, method, recording);
-                let row = RunRow::new(w, &out.summary);
-                let result = RunResult {
-                    row,
-                    wall_ms: out.summary.wall_ms,
-                    output: keep.then_some(out),
-                    prepared: (spec.example && w == 0).then(|| prepared.clone()),
-                };
+    let run_task = |&(world, method): &(&WorldSlot, &'static dyn PriorMethod)| {
+        let w = world.index;
+        let slot = || world.prepared.lock().unwrap_or_else(|e| e.into_inner());
+        // The world's last task releases it (runs still holding an Arc keep theirs).
+        let done = || {
+            if world.left.fetch_sub(1, Ordering::AcqRel) == 1 {
+                slot().take();
+            }
+        };
+        if stop.load(Ordering::Relaxed) {
+            done();
+            return Ok(None);
+        }
+        let prepared = {
+            let mut held = slot();
+            match &*held {
+                Some(p) => Ok(p.clone()),
+                // Prepared under the lock: a second task of this world waits for it.
+                None => PreparedWorld::new(&spec.scenario, world.seed).inspect(|p| {
+                    *held = Some(p.clone());
+                }),
+            }
+        };
+        let prepared = match prepared {
+            Ok(p) => p,
+            Err(source) => {
                 done();
-                if let Err(e) = sink.finished(&result) {
-                    stop.store(true, Ordering::Relaxed);
-                    return Err(BatchError::Output(e));
-                }
-                progress.done(&result.row);
-                Ok(Some(if sink.consumes() {
-                    RunResult {
-                        output: None,
-                        prepared: None,
-                        ..result
-                    }
-                } else {
-                    result
-                }))
-            })
-            .collect()
+                return Err(BatchError::Generate {
+                    world: w,
+                    seed: world.seed,
+                    source,
+                });
+            }
+        };
+        let keep = spec.steps || (spec.example && w == 0);
+        let recording = Recording {
+            steps: keep,
+            tracks: spec.example && w == 0,
+            search_rate_each_step: keep,
+        };
+        let out = run_mission(&prepared, method, recording);
+        let row = RunRow::new(w, &out.summary);
+        let result = RunResult {
+            row,
+            wall_ms: out.summary.wall_ms,
+            output: keep.then_some(out),
+            prepared: (spec.example && w == 0).then(|| prepared.clone()),
+        };
+        done();
+        if let Err(e) = sink.finished(&result) {
+            stop.store(true, Ordering::Relaxed);
+            return Err(BatchError::Output(e));
+        }
+        progress.done(&result.row);
+        Ok(Some(if sink.consumes() {
+            RunResult {
+                output: None,
+                prepared: None,
+                ..result
+            }
+        } else {
+            result
+        }))
+    };
+    // Each thread takes the next task in `order` from a shared counter until none is left, so
+    // a thread that finishes early takes more and the batch ends within about one mission of
+    // balance, whatever the runs cost (the recorded example world costs twice another; split
+    // in fixed halves, the other thread idled 0.1-0.2 s of a 1.8 s batch). The order takes the
+    // worlds `jobs` at a time, each group's tasks method by method: the tasks running at once
+    // are of different worlds, and a world's later tasks start after its first has prepared it.
+    let jobs = spec.jobs.max(1);
+    let rank = |m: &dyn PriorMethod| spec.methods.iter().position(|s| s.name() == m.name());
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    let pos = |w: &WorldSlot| worlds.iter().position(|x| x.index == w.index).unwrap_or(0);
+    order.sort_by_key(|&t| {
+        let (w, m) = tasks[t];
+        (pos(w) / jobs, rank(m), pos(w))
+    });
+    let next = AtomicUsize::new(0);
+    type TaskResult = Result<Option<RunResult>, BatchError>;
+    let results: Vec<std::sync::Mutex<Option<TaskResult>>> =
+        tasks.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    pool.broadcast(|_| {
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(&t) = order.get(i) else { break };
+            let r = run_task(&tasks[t]);
+            *results[t].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+        }
     });
     let mut all = Vec::new();
-    for r in per_task {
-        all.extend(r?);
+    for r in results {
+        let r = r.into_inner().unwrap_or_else(|e| e.into_inner());
+        all.extend(r.expect("every task ran")?);
     }
     Ok(all)
 }
