@@ -252,20 +252,24 @@ pub fn run_batch_with(
         })
         .filter(|w| w.left.load(Ordering::Relaxed) > 0)
         .collect();
-    let tasks: Vec<(&WorldSlot, &'static dyn PriorMethod)> = worlds
+    // The tasks in (world, method) order, with each one's world position and method rank.
+    type Task<'a> = (&'a WorldSlot, &'static dyn PriorMethod);
+    let (tasks, keys): (Vec<Task>, Vec<(usize, usize)>) = worlds
         .iter()
-        .flat_map(|w| {
+        .enumerate()
+        .flat_map(|(p, w)| {
             spec.methods
                 .iter()
-                .filter(|m| !skip(w.index, m.name()))
-                .map(move |m| (w, *m))
+                .enumerate()
+                .filter(|(_, m)| !skip(w.index, m.name()))
+                .map(move |(r, m)| ((w, *m), (p, r)))
         })
-        .collect();
+        .unzip();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.jobs.max(1))
         .build()
         .map_err(|_| BatchError::Pool(spec.jobs))?;
-    let run_task = |&(world, method): &(&WorldSlot, &'static dyn PriorMethod)| {
+    let run_task = |&(world, method): &Task| {
         let w = world.index;
         let slot = || world.prepared.lock().unwrap_or_else(|e| e.into_inner());
         // The world's last task releases it (runs still holding an Arc keep theirs).
@@ -336,12 +340,10 @@ pub fn run_batch_with(
     // worlds `jobs` at a time, each group's tasks method by method: the tasks running at once
     // are of different worlds, and a world's later tasks start after its first has prepared it.
     let jobs = spec.jobs.max(1);
-    let rank = |m: &dyn PriorMethod| spec.methods.iter().position(|s| s.name() == m.name());
     let mut order: Vec<usize> = (0..tasks.len()).collect();
-    let pos = |w: &WorldSlot| worlds.iter().position(|x| x.index == w.index).unwrap_or(0);
     order.sort_by_key(|&t| {
-        let (w, m) = tasks[t];
-        (pos(w) / jobs, rank(m), pos(w))
+        let (world, rank) = keys[t];
+        (world / jobs, rank, world)
     });
     let next = AtomicUsize::new(0);
     type TaskResult = Result<Option<RunResult>, BatchError>;

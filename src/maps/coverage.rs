@@ -28,7 +28,7 @@ impl CoverageMap {
             // Up to EAGER_CELLS the steps are written out on huge pages (a wide map's disc rows
             // are then no TLB misses, and no page is first touched mid-mission: 4000 x 4000
             // steps 1.6-2x faster); above it they stay lazily zeroed 4 KiB pages, so the
-            // unvisited area of a huge map is never materialised (10000 x 10000 keeps 12.4 B
+            // unvisited area of a huge map is never materialised (10000 x 10000 keeps 12.5 B
             // a cell instead of 16.2).
             last: if cells <= EAGER_CELLS {
                 super::pages::filled(cells, 0)

@@ -60,17 +60,25 @@ fn clear_bits(bits: &mut [u64], lo: usize, hi: usize) {
     }
 }
 
+/// The cells `x0..x1` x `y0..y1` (clamped to a `w` x `h` map) that can lie within `r_safe` of
+/// obstacle `o`'s boundary: its box widened by `r_safe`.
+fn margin_box(o: &crate::world::Obstacle, r_safe: f64, w: i64, h: i64) -> (i64, i64, i64, i64) {
+    let reach = o.radius + r_safe;
+    (
+        ((o.centre.x - reach).floor() as i64).clamp(0, w),
+        ((o.centre.x + reach).ceil() as i64).clamp(0, w),
+        ((o.centre.y - reach).floor() as i64).clamp(0, h),
+        ((o.centre.y + reach).ceil() as i64).clamp(0, h),
+    )
+}
+
 impl FreeMask {
     /// Rasterise the obstacles' R_safe margins: each obstacle touches only its bounding box.
     pub fn new(world: &WorldSpec, r_safe: f64) -> Self {
         let (w, h) = (world.width as i64, world.height as i64);
         let mut bits = vec![u64::MAX; ((w * h) as usize).div_ceil(64)];
         for o in &world.obstacles {
-            let reach = o.radius + r_safe;
-            let x0 = ((o.centre.x - reach).floor() as i64).clamp(0, w);
-            let x1 = ((o.centre.x + reach).ceil() as i64).clamp(0, w);
-            let y0 = ((o.centre.y - reach).floor() as i64).clamp(0, h);
-            let y1 = ((o.centre.y + reach).ceil() as i64).clamp(0, h);
+            let (x0, x1, y0, y1) = margin_box(o, r_safe, w, h);
             if x1 <= x0 {
                 continue;
             }
@@ -119,11 +127,7 @@ impl FreeMask {
         let (w, h) = (world.width as i64, world.height as i64);
         let mut bits = vec![u64::MAX; ((w * h) as usize).div_ceil(64)];
         for o in &world.obstacles {
-            let reach = o.radius + r_safe;
-            let x0 = ((o.centre.x - reach).floor() as i64).clamp(0, w);
-            let x1 = ((o.centre.x + reach).ceil() as i64).clamp(0, w);
-            let y0 = ((o.centre.y - reach).floor() as i64).clamp(0, h);
-            let y1 = ((o.centre.y + reach).ceil() as i64).clamp(0, h);
+            let (x0, x1, y0, y1) = margin_box(o, r_safe, w, h);
             for y in y0..y1 {
                 for x in x0..x1 {
                     let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
