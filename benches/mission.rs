@@ -301,33 +301,30 @@ fn scaling(c: &mut Criterion) {
     // The large swarm: swarm64 (10000 x 10000, 64 UAVs, 100 targets, 200 obstacles), 100 steps
     // once all 64 have taken off (steps 161-260), recording nothing; criterion reports
     // UAV-steps per second. Each sample builds its 1e8-cell App (about a second) outside the
-    // timing, so the samples are few and flat.
-    let s = swarmsearch::scenario::parse_with_sets(
-        include_str!("../scenarios/swarm64.ron"),
-        "swarm64.ron".as_ref(),
-        &[],
-    )
-    .expect("valid");
-    let prepared = PreparedWorld::new(&s, 7).expect("world");
-    let airborne = || {
-        let mut app = mission_app(&prepared, &Mtpm, Recording::NOTHING);
-        for _ in 0..160 {
-            app.world_mut().run_schedule(SwarmStep);
+    // timing, so the samples are few and flat. The world (seconds, 2.5 GB) is prepared only
+    // when this benchmark runs, not when a filter leaves it out.
+    let swarm = std::cell::OnceCell::new();
+    let prepare = || {
+        let s = swarmsearch::scenario::parse_with_sets(
+            include_str!("../scenarios/swarm64.ron"),
+            "swarm64.ron".as_ref(),
+            &[],
+        )
+        .expect("valid");
+        let prepared = PreparedWorld::new(&s, 7).expect("world");
+        let flying = |app: &mut bevy_app::App| {
+            let w = app.world_mut();
+            let mut q = w.query::<&swarmsearch::agents::Uav>();
+            q.iter(w).filter(|u| u.mode.flying()).count()
+        };
+        let mut probe = airborne(&prepared);
+        assert_eq!(flying(&mut probe), 64, "all 64 UAVs fly after 160 steps");
+        for _ in 0..100 {
+            probe.world_mut().run_schedule(SwarmStep);
         }
-        app
+        assert_eq!(flying(&mut probe), 64, "and still fly 100 steps later");
+        prepared
     };
-    let flying = |app: &mut bevy_app::App| {
-        let w = app.world_mut();
-        let mut q = w.query::<&swarmsearch::agents::Uav>();
-        q.iter(w).filter(|u| u.mode.flying()).count()
-    };
-    let mut probe = airborne();
-    assert_eq!(flying(&mut probe), 64, "all 64 UAVs fly after 160 steps");
-    for _ in 0..100 {
-        probe.world_mut().run_schedule(SwarmStep);
-    }
-    assert_eq!(flying(&mut probe), 64, "and still fly 100 steps later");
-    drop(probe);
     let mut g = c.benchmark_group("swarm");
     g.sample_size(10)
         .sampling_mode(criterion::SamplingMode::Flat)
@@ -335,8 +332,9 @@ fn scaling(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(8))
         .throughput(Throughput::Elements(64 * 100));
     g.bench_function("swarm64 10000x10000, 64 UAVs, 100 steps", |bch| {
+        let prepared = swarm.get_or_init(prepare);
         bch.iter_batched(
-            airborne,
+            || airborne(prepared),
             |mut app| {
                 for _ in 0..100 {
                     app.world_mut().run_schedule(SwarmStep);
@@ -347,6 +345,15 @@ fn scaling(c: &mut Criterion) {
         )
     });
     g.finish();
+}
+
+/// A swarm64 App 160 steps in: every UAV has taken off.
+fn airborne(prepared: &std::sync::Arc<PreparedWorld>) -> bevy_app::App {
+    let mut app = mission_app(prepared, &Mtpm, Recording::NOTHING);
+    for _ in 0..160 {
+        app.world_mut().run_schedule(SwarmStep);
+    }
+    app
 }
 
 criterion_group!(benches, parts, missions, scaling);
