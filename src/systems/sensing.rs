@@ -43,8 +43,9 @@ pub fn sense(
 }
 
 /// One UAV's disc at `cell` in step `k >= 1`: the search update of P and eq. (9) on Aco over
-/// every on-map cell within R_uav, and those cells marked searched at step `k`. Runs in the widest vector lanes the
-/// CPU has (`maps::lanes`); `benches/mission.rs` measures this very function against its floor.
+/// every on-map cell within R_uav, and those cells marked searched at step `k`. Runs in the
+/// widest vector lanes the CPU has (`maps::lanes`); `benches/mission.rs` measures this very
+/// function against its floor.
 #[inline(always)]
 pub fn sense_disc(
     kernel: &SensorKernel,
@@ -56,7 +57,7 @@ pub fn sense_disc(
 ) {
     assert!(
         k >= 1,
-        "sensing happens from step 1 (a step of 0 means never searched)"
+        "sensing happens from step 1 (0 means never searched)"
     );
     crate::maps::lanes::wide(
         #[inline(always)]
@@ -70,8 +71,8 @@ pub fn sense_disc(
                 |base, x0, k0, n| {
                     let start = base + x0;
                     // The running r_TPM sum's loss reads ln P before the search; the search's
-                    // ln P += ln f then runs in the pheromone's loop (one loop per disc row:
-                    // sensing without the sum 28.1-30.3 -> 26.4-27.1 ms a mission).
+                    // ln P += ln f then runs in the pheromone's loop, which also writes the
+                    // cells' search step and counts the first searches: one loop per disc row.
                     prob.account_search(start, &kernel.removed_p[k0..k0 + n]);
                     aco.scale_span_and_search(
                         cov,
