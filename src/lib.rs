@@ -10,6 +10,7 @@
 //! and so do the modules.
 
 pub mod agents;
+pub mod driver;
 pub mod experiment;
 pub mod maps;
 pub mod methods;

@@ -120,7 +120,16 @@ pub fn run_mission(
 /// The summary and record of the mission `app` has flown to its end (the [`Recorder`] is taken
 /// out of the app).
 pub fn summarise(app: &mut App, method: &Method, wall_ms: f64) -> MissionOutput {
-    let world = app.world_mut();
+    summarise_world(app.world_mut(), method, wall_ms)
+}
+
+/// [`summarise`] for a mission's `World` taken out of its app (as [`crate::driver::Driver`]
+/// holds it).
+pub fn summarise_world(
+    world: &mut bevy_ecs::world::World,
+    method: &Method,
+    wall_ms: f64,
+) -> MissionOutput {
     let record = world
         .remove_resource::<Recorder>()
         .expect("the plugin inserts it");

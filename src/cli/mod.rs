@@ -46,11 +46,7 @@ enum Command {
 }
 
 /// Scenarios compiled into the binary, so they work from any directory.
-pub const EMBEDDED: &[(&str, &str)] = &[
-    ("paper", include_str!("../../scenarios/paper.ron")),
-    ("small", include_str!("../../scenarios/small.ron")),
-    ("swarm8", include_str!("../../scenarios/swarm8.ron")),
-];
+pub const EMBEDDED: &[(&str, &str)] = swarmsearch::scenario::EMBEDDED;
 
 /// Read a scenario from a file, or from the embedded copies by name, and apply `--set`s.
 pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {

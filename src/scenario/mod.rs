@@ -4,12 +4,14 @@
 //! what it changes. Switches that depart from the paper's letter are `Option`s resolved by the
 //! [`Profile`] (MODEL.md section 7b): `None` means "whatever the profile says".
 
+mod embedded;
 mod load;
 mod render;
 mod resolve;
 mod set;
 mod validate;
 
+pub use embedded::{EMBEDDED, load_with_sets, scenario_text};
 pub use load::{
     ScenarioError, check, load_scenario, parse_scenario, parse_unchecked, parse_with_sets,
 };

@@ -1,0 +1,163 @@
+//! `Driver`: a mission stepped from outside at the decision point. Acting with the built-in
+//! planner's own moves flies the runner's mission; forbidden moves are replaced and counted.
+
+use std::path::Path;
+use swarmsearch::driver::{Driver, Returns};
+use swarmsearch::methods::Method;
+use swarmsearch::metrics::Recording;
+use swarmsearch::planners::PLANNERS;
+use swarmsearch::prelude::*;
+
+fn small() -> Scenario {
+    load_scenario(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/small.ron"
+    )))
+    .unwrap()
+}
+
+/// Fly the driver with `choose` until the end.
+fn fly(mut d: Driver, mut choose: impl FnMut(&Driver) -> Vec<Option<IVec2>>) -> MissionOutput {
+    let mut steps = 0;
+    while !d.ended() {
+        let moves = choose(&d);
+        d.act(&moves);
+        steps += 1;
+        assert!(steps < 100_000);
+    }
+    d.finish(0.0).expect("ended")
+}
+
+#[test]
+fn the_planners_own_moves_fly_the_runners_mission() {
+    let scenario = small();
+    let prepared = PreparedWorld::new(&scenario, 11).unwrap();
+    for planner in PLANNERS {
+        for prior in ["mtpm", "uniform"] {
+            let method = Method::parse(&format!("{prior}+{}", planner.name()), "aco_apf").unwrap();
+            let whole = run_mission(&prepared, &method, Recording::default());
+            let d = Driver::new(
+                prepared.clone(),
+                &method,
+                Recording::default(),
+                Returns::BuiltIn,
+            );
+            let driven = fly(d, |d| d.planner_moves());
+            let name = method.name();
+            assert_eq!(driven.record.tracks, whole.record.tracks, "{name}: tracks");
+            assert_eq!(driven.record.steps, whole.record.steps, "{name}: steps");
+            assert_eq!(driven.record.captures, whole.record.captures, "{name}");
+            assert_eq!(driven.record.landings, whole.record.landings, "{name}");
+            assert_eq!(driven.summary.overridden_share, 0.0, "{name}");
+            assert!(driven.summary.custom_share > 0.0, "{name}");
+        }
+    }
+}
+
+#[test]
+fn the_allowed_moves_are_what_the_core_accepts() {
+    let scenario = small();
+    let prepared = PreparedWorld::new(&scenario, 3).unwrap();
+    let method = Method::parse("mtpm", "aco_apf").unwrap();
+    let mut d = Driver::new(prepared, &method, Recording::NOTHING, Returns::BuiltIn);
+    let (mut forbidden, mut allowed) = (0u32, 0u32);
+    // Alternate: an allowed move at even steps, a forbidden one (when there is one) at odd steps.
+    while !d.ended() && d.step() < 400 {
+        let sets = d.allowed_moves();
+        let odd = d.step() % 2 == 1;
+        let moves: Vec<Option<IVec2>> = sets
+            .iter()
+            .map(|s| match s {
+                Some(CandidateSet::Options(opts)) if odd => NEIGHBOURS
+                    .iter()
+                    .copied()
+                    .find(|m| !opts.contains(m))
+                    .or(Some(opts[0])),
+                Some(CandidateSet::Options(opts)) => Some(opts[opts.len() - 1]),
+                Some(CandidateSet::Fallback(m)) => Some(*m),
+                None => None,
+            })
+            .collect();
+        let kinds = d.act(&moves);
+        for (i, (s, k)) in sets.iter().zip(&kinds).enumerate() {
+            match (s, k) {
+                (None, k) => assert_eq!(*k, None, "UAV {i} is not the host's"),
+                (Some(CandidateSet::Fallback(_)), k) => {
+                    assert_eq!(*k, Some(DecisionKind::Fallback))
+                }
+                (Some(CandidateSet::Options(opts)), Some(k)) => {
+                    let m = moves[i].unwrap();
+                    if opts.contains(&m) {
+                        assert_eq!(*k, DecisionKind::Custom);
+                        allowed += 1;
+                    } else {
+                        assert_eq!(*k, DecisionKind::Overridden);
+                        forbidden += 1;
+                    }
+                }
+                (Some(_), None) => panic!("UAV {i}: a controlled UAV without a kind"),
+            }
+        }
+    }
+    assert!(forbidden > 50 && allowed > 50, "{forbidden} {allowed}");
+}
+
+#[test]
+fn a_host_that_flies_the_return_gets_the_returning_uavs() {
+    let scenario = small();
+    let prepared = PreparedWorld::new(&scenario, 5).unwrap();
+    let method = Method::parse("mtpm", "aco_apf").unwrap();
+    let whole = run_mission(&prepared, &method, Recording::default());
+    let d = Driver::new(prepared, &method, Recording::default(), Returns::Host);
+    // The host gives its Returning UAVs no move: each such decision (with a move allowed) is
+    // replaced by the core and counted as overridden; nothing else is.
+    let mut returning_decisions = 0u64;
+    let out = fly(d, |d| {
+        let planner = d.planner_moves();
+        let allowed = d.allowed_moves();
+        (0..d.uav_count())
+            .map(|i| {
+                if d.uav(i).mode == UavMode::Returning {
+                    assert!(d.controlled(i));
+                    assert_eq!(planner[i], None, "the paper's planner leaves the return");
+                    if matches!(allowed[i], Some(CandidateSet::Options(_))) {
+                        returning_decisions += 1;
+                    }
+                    None
+                } else {
+                    planner[i]
+                }
+            })
+            .collect()
+    });
+    assert!(returning_decisions > 10);
+    assert_eq!(
+        out.record.decisions[DecisionKind::Overridden.index()],
+        returning_decisions
+    );
+    assert_ne!(out.record.tracks, whole.record.tracks);
+}
+
+#[test]
+fn drivers_step_on_other_threads() {
+    let scenario = small();
+    let method = Method::parse("mtpm+random", "aco_apf").unwrap();
+    let worlds: Vec<_> = (0..4)
+        .map(|s| PreparedWorld::new(&scenario, s).unwrap())
+        .collect();
+    let drivers: Vec<Driver> = worlds
+        .iter()
+        .map(|w| Driver::new(w.clone(), &method, Recording::default(), Returns::BuiltIn))
+        .collect();
+    let outs: Vec<MissionOutput> = std::thread::scope(|s| {
+        let handles: Vec<_> = drivers
+            .into_iter()
+            .map(|d| s.spawn(move || fly(d, |d| d.planner_moves())))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (w, out) in worlds.iter().zip(outs) {
+        let whole = run_mission(w, &method, Recording::default());
+        assert_eq!(out.record.tracks, whole.record.tracks);
+    }
+}
