@@ -15,9 +15,9 @@
 //! schedule lives in the world, so a driver can be moved to and stepped on any thread, and a
 //! host may step many of them in parallel.
 
-use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, flying_positions};
 use crate::methods::Method;
-use crate::metrics::Recording;
+use crate::metrics::{Recorder, Recording};
 use crate::mission::Mission;
 use crate::planners::{MoveContext, ReturnHandling};
 use crate::planning::constraints::CandidateSet;
@@ -47,6 +47,7 @@ pub struct Driver {
     world: World,
     method: Method,
     uavs: Vec<Entity>,
+    targets: Vec<Entity>,
     returns: Returns,
 }
 
@@ -76,10 +77,17 @@ impl Driver {
             .map(|(e, id)| (id.0, e))
             .collect();
         ids.sort_unstable();
+        let mut targets: Vec<(u32, Entity)> = world
+            .query::<(Entity, &TargetId)>()
+            .iter(&world)
+            .map(|(e, id)| (id.0, e))
+            .collect();
+        targets.sort_unstable();
         let mut driver = Self {
             world,
             method: method.clone(),
             uavs: ids.into_iter().map(|(_, e)| e).collect(),
+            targets: targets.into_iter().map(|(_, e)| e).collect(),
             returns,
         };
         driver.decide();
@@ -125,6 +133,23 @@ impl Driver {
         self.world
             .get::<Uav>(self.uavs[i])
             .expect("UAV entities live as long as the mission")
+    }
+
+    /// Number of targets.
+    pub fn target_count(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// Target `i` (by index).
+    pub fn target(&self, i: usize) -> &Target {
+        self.world
+            .get::<Target>(self.targets[i])
+            .expect("target entities live as long as the mission")
+    }
+
+    /// Who flies the Returning UAVs.
+    pub fn returns(&self) -> Returns {
+        self.returns
     }
 
     /// Whether the host's move for UAV `i` is flown this step: it is flying and Searching, or
@@ -204,11 +229,16 @@ impl Driver {
         kinds
     }
 
-    /// The finished mission's summary and record (`None` before the end). `wall_ms` is the
-    /// wall time the host measured.
-    pub fn finish(mut self, wall_ms: f64) -> Option<MissionOutput> {
-        self.ended()
-            .then(|| summarise_world(&mut self.world, &self.method, wall_ms))
+    /// The finished mission's summary and record (`None` before the end); the driver keeps
+    /// its own. `wall_ms` is the wall time the host measured.
+    pub fn output(&mut self, wall_ms: f64) -> Option<MissionOutput> {
+        if !self.ended() {
+            return None;
+        }
+        let record = self.world.resource::<Recorder>().clone();
+        let out = summarise_world(&mut self.world, &self.method, wall_ms);
+        self.world.insert_resource(record);
+        Some(out)
     }
 }
 

@@ -25,7 +25,7 @@ fn fly(mut d: Driver, mut choose: impl FnMut(&Driver) -> Vec<Option<IVec2>>) -> 
         steps += 1;
         assert!(steps < 100_000);
     }
-    d.finish(0.0).expect("ended")
+    d.output(0.0).expect("ended")
 }
 
 #[test]

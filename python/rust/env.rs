@@ -1,0 +1,645 @@
+//! The environments' native side: [`Env`] (one mission) and [`VecEnv`] (N missions stepped in
+//! Rust threads, the GIL released). The Python classes in `swarmsearch/env.py` wrap them in
+//! the PettingZoo and Gymnasium APIs.
+
+use crate::load::{self, value_error};
+use crate::obs::{self, CHANNELS, ObsConfig, STATE, STATE_LEN};
+use crate::runs::{output_dict, source};
+use crate::sim::{Rewards, Sim, SimConfig, StepResult};
+use numpy::ndarray::{Array, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use rayon::prelude::*;
+use swarmsearch::driver::Returns;
+use swarmsearch::planning::moves::NEIGHBOURS;
+
+/// The options shared by both classes, from Python keyword arguments.
+#[allow(clippy::too_many_arguments)]
+fn config(
+    scenario: Option<String>,
+    scenario_json: Option<String>,
+    sets: Vec<String>,
+    method: Option<String>,
+    planner: Option<String>,
+    size: usize,
+    view: f64,
+    log_floor: f32,
+    rewards: (f64, f64, f64, f64, f64, f64),
+    policy_returns: bool,
+    record: bool,
+) -> PyResult<SimConfig> {
+    let src = source(scenario, scenario_json)?;
+    let s = load::scenario(&src, &sets, method.as_deref(), planner.as_deref(), None)?;
+    let m = load::method(&s)?;
+    if size == 0 || size > 512 {
+        return Err(value_error(format!(
+            "obs_size: {size} pixels; give 1 to 512"
+        )));
+    }
+    if !(view.is_finite() && view >= 1.0) {
+        return Err(value_error(format!("view: {view} cells; give at least 1")));
+    }
+    if !(log_floor.is_finite() && log_floor < 0.0) {
+        return Err(value_error(format!(
+            "log_floor: {log_floor}; give a negative number"
+        )));
+    }
+    let log_ceil = (s.world_targets() as f32).max(1.0).ln() + 1.0;
+    let (capture, search, coverage, step, illegal, lost) = rewards;
+    for (name, v) in [
+        ("capture", capture),
+        ("search", search),
+        ("coverage", coverage),
+        ("step", step),
+        ("illegal", illegal),
+        ("lost", lost),
+    ] {
+        if !v.is_finite() {
+            return Err(value_error(format!(
+                "reward weight {name}: {v} is not finite"
+            )));
+        }
+    }
+    Ok(SimConfig {
+        scenario: s,
+        method: m,
+        obs: ObsConfig {
+            size,
+            view,
+            log_floor,
+            log_ceil,
+        },
+        rewards: Rewards {
+            capture,
+            search,
+            coverage,
+            step,
+            illegal,
+            lost,
+        },
+        returns: if policy_returns {
+            Returns::Host
+        } else {
+            Returns::BuiltIn
+        },
+        record,
+    })
+}
+
+/// The lower and upper bound of each map channel.
+fn bounds(cfg: &SimConfig) -> (Vec<f32>, Vec<f32>) {
+    let p = swarmsearch::scenario::Params::from_scenario(&cfg.scenario);
+    let o = &cfg.obs;
+    (
+        vec![o.log_floor, 0.0, 0.0, 0.0, 0.0, 0.0],
+        vec![o.log_ceil, p.aco_max as f32, 1.0, 1.0, 1.0, 1.0],
+    )
+}
+
+/// Targets a scenario's world has (listed or generated).
+trait WorldTargets {
+    fn world_targets(&self) -> u32;
+}
+
+impl WorldTargets for swarmsearch::scenario::Scenario {
+    fn world_targets(&self) -> u32 {
+        match &self.world {
+            swarmsearch::scenario::WorldSource::Generated(g) => g.targets,
+            swarmsearch::scenario::WorldSource::Explicit(e) => e.targets.len() as u32,
+        }
+    }
+}
+
+fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    shape: &[usize],
+    v: Vec<T>,
+) -> Bound<'py, PyArrayDyn<T>> {
+    Array::from_shape_vec(IxDyn(shape), v)
+        .expect("buffer lengths match their shapes")
+        .into_pyarray(py)
+}
+
+type ObsArrays<'py> = (
+    Bound<'py, PyArrayDyn<f32>>,
+    Bound<'py, PyArrayDyn<f32>>,
+    Bound<'py, PyArrayDyn<i8>>,
+);
+
+/// Observation buffers for `envs` environments of `agents` agents.
+struct Buffers {
+    maps: Vec<f32>,
+    state: Vec<f32>,
+    mask: Vec<i8>,
+}
+
+impl Buffers {
+    fn new(envs: usize, agents: usize, cfg: &ObsConfig) -> Self {
+        let (m, s, k) = obs::lengths(agents, cfg);
+        Self {
+            maps: vec![0.0; envs * m],
+            state: vec![0.0; envs * s],
+            mask: vec![0; envs * k],
+        }
+    }
+
+    fn arrays<'py>(self, py: Python<'py>, lead: &[usize], cfg: &ObsConfig) -> ObsArrays<'py> {
+        let shape = |tail: &[usize]| [lead, tail].concat();
+        (
+            array(py, &shape(&[CHANNELS.len(), cfg.size, cfg.size]), self.maps),
+            array(py, &shape(&[STATE_LEN]), self.state),
+            array(py, &shape(&[NEIGHBOURS.len()]), self.mask),
+        )
+    }
+}
+
+/// One mission as an environment.
+#[pyclass(module = "swarmsearch._native")]
+pub struct Env {
+    sim: Sim,
+}
+
+#[pymethods]
+impl Env {
+    #[new]
+    #[pyo3(signature = (scenario, scenario_json, sets, method=None, planner=None, obs_size=21, view=210.0, log_floor=-30.0, rewards=(1.0, 1.0, 0.0, 0.0, -0.1, -1.0), policy_returns=false, record=false, world_seed=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario: Option<String>,
+        scenario_json: Option<String>,
+        sets: Vec<String>,
+        method: Option<String>,
+        planner: Option<String>,
+        obs_size: usize,
+        view: f64,
+        log_floor: f32,
+        rewards: (f64, f64, f64, f64, f64, f64),
+        policy_returns: bool,
+        record: bool,
+        world_seed: Option<u64>,
+    ) -> PyResult<Self> {
+        let cfg = config(
+            scenario,
+            scenario_json,
+            sets,
+            method,
+            planner,
+            obs_size,
+            view,
+            log_floor,
+            rewards,
+            policy_returns,
+            record,
+        )?;
+        let seed = world_seed.unwrap_or(cfg.scenario.seed);
+        let sim = py.detach(|| Sim::new(cfg, seed)).map_err(value_error)?;
+        Ok(Self { sim })
+    }
+
+    /// Fly a fresh mission on the world with seed `world_seed`.
+    fn reset(&mut self, py: Python<'_>, world_seed: u64) -> PyResult<()> {
+        let sim = &mut self.sim;
+        py.detach(|| sim.reset(world_seed)).map_err(value_error)
+    }
+
+    /// Fly a fresh mission on world `index` of the batch with base seed `base`.
+    fn reset_batch(&mut self, py: Python<'_>, base: u64, index: u64) -> PyResult<()> {
+        let sim = &mut self.sim;
+        py.detach(|| sim.reset_batch(base, index))
+            .map_err(value_error)
+    }
+
+    /// `(maps, state, mask)` at the decision point: (agent, channel, y, x), (agent, entry),
+    /// (agent, move).
+    fn observe<'py>(&self, py: Python<'py>) -> ObsArrays<'py> {
+        let mut b = Buffers::new(1, self.sim.agents(), &self.sim.cfg.obs);
+        self.sim.observe(&mut b.maps, &mut b.state, &mut b.mask);
+        b.arrays(py, &[self.sim.agents()], &self.sim.cfg.obs)
+    }
+
+    /// Fly one action per agent; returns `(maps, state, mask, rewards, team_reward,
+    /// terminated, illegal, ended, timed_out)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, i64>,
+    ) -> PyResult<(
+        Bound<'py, PyArrayDyn<f32>>,
+        Bound<'py, PyArrayDyn<f32>>,
+        Bound<'py, PyArrayDyn<i8>>,
+        Bound<'py, PyArrayDyn<f32>>,
+        f32,
+        Bound<'py, PyArrayDyn<bool>>,
+        Bound<'py, PyArrayDyn<bool>>,
+        bool,
+        bool,
+    )> {
+        let n = self.sim.agents();
+        let actions = actions.as_slice().map_err(|e| value_error(e.to_string()))?;
+        if actions.len() != n {
+            return Err(value_error(format!(
+                "actions: {} given, one per agent ({n}) expected",
+                actions.len()
+            )));
+        }
+        let actions = actions.to_vec();
+        let mut b = Buffers::new(1, n, &self.sim.cfg.obs);
+        let sim = &mut self.sim;
+        let r = py.detach(|| {
+            let r = sim.step(&actions);
+            sim.observe(&mut b.maps, &mut b.state, &mut b.mask);
+            r
+        });
+        let (maps, state, mask) = b.arrays(py, &[n], &self.sim.cfg.obs);
+        Ok((
+            maps,
+            state,
+            mask,
+            array(py, &[n], r.rewards),
+            r.team,
+            array(py, &[n], r.terminated),
+            array(py, &[n], r.illegal),
+            r.ended,
+            r.timed_out,
+        ))
+    }
+
+    /// The built-in planner's action per agent at this decision point (-1: none).
+    fn expert<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
+        array(py, &[self.sim.agents()], self.sim.expert())
+    }
+
+    /// The map as an RGB image (height, width, 3), the longer side `px` pixels.
+    fn render<'py>(&self, py: Python<'py>, px: usize) -> Bound<'py, PyArrayDyn<u8>> {
+        let (h, w, img) = crate::render::render(&self.sim.driver, px);
+        array(py, &[h, w, 3], img)
+    }
+
+    /// Number of agents.
+    #[getter]
+    fn agents(&self) -> usize {
+        self.sim.agents()
+    }
+
+    /// The step being decided.
+    #[getter]
+    fn step_index(&self) -> u32 {
+        self.sim.driver.step()
+    }
+
+    /// Whether the mission has ended.
+    #[getter]
+    fn ended(&self) -> bool {
+        self.sim.driver.ended()
+    }
+
+    /// The current world's seed.
+    #[getter]
+    fn world_seed(&self) -> u64 {
+        self.sim.world_seed
+    }
+
+    /// `(base seed, world index)` when the world came from a batch's seeds.
+    #[getter]
+    fn batch_world(&self) -> Option<(u64, u64)> {
+        self.sim.batch
+    }
+
+    /// The UAV modes (`waiting`, `searching`, `returning`, `landed`, `lost`).
+    fn modes(&self) -> Vec<&'static str> {
+        (0..self.sim.agents())
+            .map(|i| self.sim.driver.uav(i).mode.as_str())
+            .collect()
+    }
+
+    /// Whether each agent's action is flown this step.
+    fn controlled(&self) -> Vec<bool> {
+        (0..self.sim.agents())
+            .map(|i| self.sim.driver.controlled(i))
+            .collect()
+    }
+
+    /// The lower and upper bound of each map channel.
+    fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        bounds(&self.sim.cfg)
+    }
+
+    /// The method's name, the map's width and height, and max_steps.
+    fn info(&self) -> (String, u32, u32, u32) {
+        let s = &self.sim.cfg.scenario;
+        (
+            self.sim.cfg.method.name().to_string(),
+            s.map.width,
+            s.map.height,
+            s.max_steps,
+        )
+    }
+
+    /// The finished mission as `swarmsearch.run` returns it (needs `record=True` for its
+    /// series; `None` before the end).
+    fn summary<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let name = self.sim.cfg.scenario.name.clone();
+        match self.sim.driver.output(0.0) {
+            Some(out) => Ok(Some(output_dict(py, &name, &out)?)),
+            None => Ok(None),
+        }
+    }
+
+    /// The finished mission's `tracks.csv`, byte for byte as `swarmsearch run` writes it
+    /// (needs `record=True`; `None` before the end).
+    fn tracks_csv<'py>(&mut self, py: Python<'py>) -> Option<Bound<'py, PyBytes>> {
+        self.sim
+            .driver
+            .output(0.0)
+            .map(|out| PyBytes::new(py, &swarmsearch::output::csv_bytes(&out.record.tracks)))
+    }
+}
+
+/// N missions stepped in Rust threads.
+#[pyclass(module = "swarmsearch._native")]
+pub struct VecEnv {
+    sims: Vec<Sim>,
+    pool: rayon::ThreadPool,
+    base: u64,
+    next_world: u64,
+    needs_reset: Vec<bool>,
+}
+
+impl VecEnv {
+    fn agents(&self) -> usize {
+        self.sims[0].agents()
+    }
+
+    fn cfg(&self) -> &ObsConfig {
+        &self.sims[0].cfg.obs
+    }
+}
+
+#[pymethods]
+impl VecEnv {
+    #[new]
+    #[pyo3(signature = (scenario, scenario_json, sets, num_envs, method=None, planner=None, obs_size=21, view=210.0, log_floor=-30.0, rewards=(1.0, 1.0, 0.0, 0.0, -0.1, -1.0), policy_returns=false, threads=None, seed=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario: Option<String>,
+        scenario_json: Option<String>,
+        sets: Vec<String>,
+        num_envs: usize,
+        method: Option<String>,
+        planner: Option<String>,
+        obs_size: usize,
+        view: f64,
+        log_floor: f32,
+        rewards: (f64, f64, f64, f64, f64, f64),
+        policy_returns: bool,
+        threads: Option<usize>,
+        seed: Option<u64>,
+    ) -> PyResult<Self> {
+        if num_envs == 0 {
+            return Err(value_error("num_envs: give at least 1"));
+        }
+        let cfg = config(
+            scenario,
+            scenario_json,
+            sets,
+            method,
+            planner,
+            obs_size,
+            view,
+            log_floor,
+            rewards,
+            policy_returns,
+            false,
+        )?;
+        let threads = threads.unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        });
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .build()
+            .map_err(|e| value_error(format!("threads: {e}")))?;
+        let base = seed.unwrap_or(cfg.scenario.seed);
+        let sims = py
+            .detach(|| {
+                pool.install(|| {
+                    (0..num_envs)
+                        .into_par_iter()
+                        .map(|i| {
+                            let mut s = Sim::new(
+                                cfg.clone(),
+                                swarmsearch::seeds::world_seed(base, i as u64),
+                            )?;
+                            s.batch = Some((base, i as u64));
+                            Ok(s)
+                        })
+                        .collect::<Result<Vec<_>, String>>()
+                })
+            })
+            .map_err(value_error)?;
+        Ok(Self {
+            sims,
+            pool,
+            base,
+            next_world: num_envs as u64,
+            needs_reset: vec![false; num_envs],
+        })
+    }
+
+    /// Reset every environment onto the worlds of the batch with base seed `base`: environment
+    /// i flies world i; each environment that finishes a mission then takes the batch's next
+    /// unflown world (N, N + 1, ... in the order they finish; environments in index order
+    /// within a step).
+    fn reset<'py>(&mut self, py: Python<'py>, base: u64) -> PyResult<ObsArrays<'py>> {
+        let n = self.sims.len();
+        let sims = &mut self.sims;
+        py.detach(|| {
+            self.pool.install(|| {
+                sims.par_iter_mut()
+                    .enumerate()
+                    .try_for_each(|(i, s)| s.reset_batch(base, i as u64))
+            })
+        })
+        .map_err(value_error)?;
+        self.base = base;
+        self.next_world = n as u64;
+        self.needs_reset.fill(false);
+        Ok(self.observe(py))
+    }
+
+    /// Observations of every environment: (env, agent, ...).
+    fn observe<'py>(&self, py: Python<'py>) -> ObsArrays<'py> {
+        let (n, a) = (self.sims.len(), self.agents());
+        let cfg = *self.cfg();
+        let mut b = Buffers::new(n, a, &cfg);
+        let (lm, ls, lk) = obs::lengths(a, &cfg);
+        let sims = &self.sims;
+        py.detach(|| {
+            self.pool.install(|| {
+                sims.par_iter()
+                    .zip(b.maps.par_chunks_mut(lm))
+                    .zip(b.state.par_chunks_mut(ls))
+                    .zip(b.mask.par_chunks_mut(lk))
+                    .for_each(|(((s, m), st), k)| s.observe(m, st, k));
+            })
+        });
+        b.arrays(py, &[n, a], &cfg)
+    }
+
+    /// Step every environment with `actions` (env, agent). An environment whose mission ended
+    /// at the last call is reset onto its next world instead (its actions ignored, rewards 0:
+    /// Gymnasium's next-step autoreset). Returns `(maps, state, mask, rewards (env, agent),
+    /// team_reward (env), terminated (env, agent), illegal (env, agent), ended (env),
+    /// timed_out (env), was_reset (env))`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, i64>,
+    ) -> PyResult<(
+        (
+            Bound<'py, PyArrayDyn<f32>>,
+            Bound<'py, PyArrayDyn<f32>>,
+            Bound<'py, PyArrayDyn<i8>>,
+        ),
+        Bound<'py, PyArrayDyn<f32>>,
+        Bound<'py, PyArrayDyn<f32>>,
+        Bound<'py, PyArrayDyn<bool>>,
+        Bound<'py, PyArrayDyn<bool>>,
+        Bound<'py, PyArrayDyn<bool>>,
+        Bound<'py, PyArrayDyn<bool>>,
+        Bound<'py, PyArrayDyn<bool>>,
+    )> {
+        let (n, a) = (self.sims.len(), self.agents());
+        let actions = actions.as_slice().map_err(|e| value_error(e.to_string()))?;
+        if actions.len() != n * a {
+            return Err(value_error(format!(
+                "actions: {} given, {n} environments x {a} agents expected",
+                actions.len()
+            )));
+        }
+        let actions = actions.to_vec();
+        let cfg = *self.cfg();
+        let mut b = Buffers::new(n, a, &cfg);
+        let (lm, ls, lk) = obs::lengths(a, &cfg);
+        // World indices for the environments that reset now, in environment order.
+        let mut resets = vec![None; n];
+        for (i, r) in self.needs_reset.iter().enumerate() {
+            if *r {
+                resets[i] = Some(self.next_world);
+                self.next_world += 1;
+            }
+        }
+        let base = self.base;
+        let sims = &mut self.sims;
+        let results: Result<Vec<StepResult>, String> = py.detach(|| {
+            self.pool.install(|| {
+                sims.par_iter_mut()
+                    .zip(b.maps.par_chunks_mut(lm))
+                    .zip(b.state.par_chunks_mut(ls))
+                    .zip(b.mask.par_chunks_mut(lk))
+                    .zip(actions.par_chunks(a))
+                    .zip(resets.par_iter())
+                    .map(|(((((s, m), st), k), act), reset)| {
+                        let r = match reset {
+                            Some(w) => {
+                                s.reset_batch(base, *w)?;
+                                StepResult {
+                                    rewards: vec![0.0; a],
+                                    terminated: vec![false; a],
+                                    illegal: vec![false; a],
+                                    ..Default::default()
+                                }
+                            }
+                            None => s.step(act),
+                        };
+                        s.observe(m, st, k);
+                        Ok(r)
+                    })
+                    .collect()
+            })
+        });
+        let results = results.map_err(value_error)?;
+        for (r, flag) in results.iter().zip(self.needs_reset.iter_mut()) {
+            *flag = r.ended;
+        }
+        let flat = |f: &dyn Fn(&StepResult) -> Vec<bool>| -> Vec<bool> {
+            results.iter().flat_map(f).collect()
+        };
+        let rewards: Vec<f32> = results.iter().flat_map(|r| r.rewards.clone()).collect();
+        let team: Vec<f32> = results.iter().map(|r| r.team).collect();
+        let terminated = flat(&|r| r.terminated.clone());
+        let illegal = flat(&|r| r.illegal.clone());
+        let ended: Vec<bool> = results.iter().map(|r| r.ended).collect();
+        let timed_out: Vec<bool> = results.iter().map(|r| r.timed_out).collect();
+        let was_reset: Vec<bool> = resets.iter().map(Option::is_some).collect();
+        Ok((
+            b.arrays(py, &[n, a], &cfg),
+            array(py, &[n, a], rewards),
+            array(py, &[n], team),
+            array(py, &[n, a], terminated),
+            array(py, &[n, a], illegal),
+            array(py, &[n], ended),
+            array(py, &[n], timed_out),
+            array(py, &[n], was_reset),
+        ))
+    }
+
+    /// The built-in planner's actions (env, agent), -1 where it has none.
+    fn expert<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
+        let v: Vec<i64> = self.sims.iter().flat_map(|s| s.expert()).collect();
+        array(py, &[self.sims.len(), self.agents()], v)
+    }
+
+    /// The lower and upper bound of each map channel.
+    fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        bounds(&self.sims[0].cfg)
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.sims.len()
+    }
+
+    /// Agents per environment.
+    #[getter]
+    fn agents_per_env(&self) -> usize {
+        self.agents()
+    }
+
+    /// Each environment's current world seed.
+    fn world_seeds(&self) -> Vec<u64> {
+        self.sims.iter().map(|s| s.world_seed).collect()
+    }
+
+    /// Each environment's current step.
+    fn steps(&self) -> Vec<u32> {
+        self.sims.iter().map(|s| s.driver.step()).collect()
+    }
+
+    /// The map of environment `i` as an RGB image.
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        px: usize,
+    ) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
+        let s = self.sims.get(i).ok_or_else(|| {
+            value_error(format!("environment {i}: there are {}", self.sims.len()))
+        })?;
+        let (h, w, img) = crate::render::render(&s.driver, px);
+        Ok(array(py, &[h, w, 3], img))
+    }
+}
+
+/// The names of the map channels and of the own-state entries.
+#[pyfunction]
+pub fn layout() -> (Vec<&'static str>, Vec<&'static str>) {
+    (CHANNELS.to_vec(), STATE.to_vec())
+}

@@ -1,0 +1,61 @@
+//! `swarmsearch._native`: the Python package's extension module, a thin layer over the
+//! `swarmsearch` crate (no model code of its own): experiments (`run`, `batch`) and the
+//! environments' missions ([`env::Env`], [`env::VecEnv`]), stepped through
+//! `swarmsearch::driver::Driver`.
+
+mod env;
+mod load;
+mod obs;
+mod render;
+mod runs;
+mod sim;
+
+use pyo3::prelude::*;
+
+/// The names the package needs from the crate.
+#[pyfunction]
+fn names() -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
+    (
+        swarmsearch::methods::METHODS
+            .iter()
+            .map(|m| m.name())
+            .collect(),
+        swarmsearch::planners::PLANNERS
+            .iter()
+            .map(|p| p.name())
+            .collect(),
+        swarmsearch::scenario::EMBEDDED
+            .iter()
+            .map(|(n, _)| *n)
+            .collect(),
+    )
+}
+
+/// The neighbour moves in action order, as (dx, dy).
+#[pyfunction]
+fn moves() -> Vec<(i32, i32)> {
+    swarmsearch::planning::moves::NEIGHBOURS
+        .iter()
+        .map(|d| (d.x, d.y))
+        .collect()
+}
+
+/// Seed of world `index` of a batch with base seed `base` (the `world_seed` of `runs.csv`).
+#[pyfunction]
+fn world_seed(base: u64, index: u64) -> u64 {
+    swarmsearch::seeds::world_seed(base, index)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(runs::run, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::batch, m)?)?;
+    m.add_function(wrap_pyfunction!(names, m)?)?;
+    m.add_function(wrap_pyfunction!(moves, m)?)?;
+    m.add_function(wrap_pyfunction!(world_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(env::layout, m)?)?;
+    m.add_class::<env::Env>()?;
+    m.add_class::<env::VecEnv>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

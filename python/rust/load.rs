@@ -1,0 +1,87 @@
+//! Scenarios and methods from Python arguments: a name or path (the command line's loader,
+//! with its messages), or a dict (as JSON); `PATH=VALUE` overrides; the method, planner and
+//! seed as the command line's `--method`, `--planner`, `--seed`.
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::path::Path;
+use swarmsearch::methods::Method;
+use swarmsearch::scenario::{Scenario, check, load_with_sets, override_fields};
+
+/// Where a scenario comes from.
+pub enum Source {
+    /// A file, or an embedded scenario's name.
+    Path(String),
+    /// A dict, as JSON text.
+    Json(String),
+}
+
+/// A `ValueError` with the command line's message.
+pub fn value_error(msg: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(msg.to_string())
+}
+
+/// The scenario of `source` with `sets` (and `method`, `planner`, `seed` as overrides), validated.
+pub fn scenario(
+    source: &Source,
+    sets: &[String],
+    method: Option<&str>,
+    planner: Option<&str>,
+    seed: Option<u64>,
+) -> PyResult<Scenario> {
+    let mut sets = sets.to_vec();
+    // `prior+planner` names both (a `planner` argument then names the same one or fails).
+    let (method, planner) = match method.and_then(|m| m.split_once('+')) {
+        Some((m, p)) => match planner {
+            Some(q) if q.trim() != p.trim() => {
+                return Err(value_error(format!(
+                    "method {:?} names planner {:?}, but planner {q:?} was given",
+                    method.unwrap_or(""),
+                    p.trim()
+                )));
+            }
+            _ => (Some(m.trim()), Some(p.trim())),
+        },
+        None => (method, planner),
+    };
+    if let Some(m) = method {
+        sets.push(format!("method={m}"));
+    }
+    if let Some(p) = planner {
+        sets.push(format!("planner={p}"));
+    }
+    if let Some(s) = seed {
+        sets.push(format!("seed={s}"));
+    }
+    match source {
+        Source::Path(p) => load_with_sets(Path::new(p), &sets).map_err(value_error),
+        Source::Json(text) => {
+            let s: Scenario = serde_json::from_str(text)
+                .map_err(|e| value_error(format!("scenario dict: {e}")))?;
+            let s = override_fields(s, &sets).map_err(value_error)?;
+            check(s, None, Path::new("scenario dict"), &sets).map_err(value_error)
+        }
+    }
+}
+
+/// The scenario's method (its `method` prior flown by its `planner`).
+pub fn method(s: &Scenario) -> PyResult<Method> {
+    Method::of_scenario(s).map_err(value_error)
+}
+
+/// Refuse `external` where only a built-in planner can fly (run, batch).
+pub fn runnable(m: &Method, what: &str) -> PyResult<()> {
+    if m.planner().name() == swarmsearch::planners::EXTERNAL {
+        return Err(value_error(format!(
+            "{what}: method {:?}: planner \"external\" means the host brings its own planner; \
+             {what} flies the built-in ones: {}",
+            m.name(),
+            swarmsearch::planners::PLANNERS
+                .iter()
+                .map(|p| p.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,215 @@
+//! `run` and `batch`: the command line's experiments, returning Python objects instead of
+//! writing files (the same summaries and series as `summary.json`, `steps.csv`, `tracks.csv`,
+//! `runs.csv`).
+
+use crate::load::{self, Source, value_error};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::Path;
+use swarmsearch::experiment::{BatchSpec, run_batch, summarise};
+use swarmsearch::methods::Method;
+use swarmsearch::metrics::{Event, Recorder, Recording};
+use swarmsearch::prepared::PreparedWorld;
+use swarmsearch::runner::{MissionOutput, run_mission};
+
+fn column<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
+    PyArray1::from_vec(py, v)
+}
+
+fn nan(x: Option<f64>) -> f64 {
+    x.unwrap_or(f64::NAN)
+}
+
+/// The per-step series (`series`), `tracks` and `events` of a record as dicts of NumPy
+/// columns.
+pub fn record_dict<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let steps = PyDict::new(py);
+    let s = &rec.steps;
+    steps.set_item("k", column(py, s.iter().map(|r| r.k).collect()))?;
+    steps.set_item(
+        "coverage",
+        column(py, s.iter().map(|r| r.coverage).collect()),
+    )?;
+    steps.set_item(
+        "tpm_search_rate",
+        column(py, s.iter().map(|r| r.tpm_search_rate).collect()),
+    )?;
+    steps.set_item(
+        "captured",
+        column(py, s.iter().map(|r| r.captured).collect()),
+    )?;
+    steps.set_item(
+        "min_obstacle_distance",
+        column(py, s.iter().map(|r| nan(r.min_obstacle_distance)).collect()),
+    )?;
+    steps.set_item(
+        "min_uav_distance",
+        column(py, s.iter().map(|r| nan(r.min_uav_distance)).collect()),
+    )?;
+    steps.set_item("flying", column(py, s.iter().map(|r| r.flying).collect()))?;
+    out.set_item("series", steps)?;
+    let tracks = PyDict::new(py);
+    let t = &rec.tracks;
+    tracks.set_item("k", column(py, t.iter().map(|r| r.k).collect()))?;
+    tracks.set_item("uav", column(py, t.iter().map(|r| r.uav).collect()))?;
+    tracks.set_item("x", column(py, t.iter().map(|r| r.x).collect()))?;
+    tracks.set_item("y", column(py, t.iter().map(|r| r.y).collect()))?;
+    tracks.set_item("mode", PyList::new(py, t.iter().map(|r| r.mode))?)?;
+    out.set_item("tracks", tracks)?;
+    let events = |ev: &[Event]| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("k", column(py, ev.iter().map(|e| e.k).collect()))?;
+        d.set_item("uav", column(py, ev.iter().map(|e| e.uav).collect()))?;
+        d.set_item(
+            "target",
+            column(
+                py,
+                ev.iter().map(|e| e.target.map_or(-1, i64::from)).collect(),
+            ),
+        )?;
+        d.set_item("x", column(py, ev.iter().map(|e| e.x).collect()))?;
+        d.set_item("y", column(py, ev.iter().map(|e| e.y).collect()))?;
+        Ok(d)
+    };
+    let ev = PyDict::new(py);
+    ev.set_item("captures", events(&rec.captures)?)?;
+    ev.set_item("landings", events(&rec.landings)?)?;
+    ev.set_item("lost", events(&rec.lost)?)?;
+    out.set_item("events", ev)?;
+    Ok(out)
+}
+
+/// A finished mission as a dict: the summary's fields, then `series` (the rows of `steps.csv`),
+/// `tracks` and `events` (`captures`, `landings`, `lost`).
+pub fn output_dict<'py>(
+    py: Python<'py>,
+    scenario_name: &str,
+    out: &MissionOutput,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = pythonize::pythonize(py, &out.summary)?
+        .cast_into::<PyDict>()
+        .map_err(PyErr::from)?;
+    d.set_item("scenario_name", scenario_name)?;
+    for (k, v) in record_dict(py, &out.record)?.iter() {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
+/// One mission (`swarmsearch run`, without files).
+#[pyfunction]
+#[pyo3(signature = (scenario, scenario_json, sets, method=None, planner=None, seed=None))]
+pub fn run<'py>(
+    py: Python<'py>,
+    scenario: Option<String>,
+    scenario_json: Option<String>,
+    sets: Vec<String>,
+    method: Option<String>,
+    planner: Option<String>,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let source = source(scenario, scenario_json)?;
+    let s = load::scenario(&source, &sets, method.as_deref(), planner.as_deref(), seed)?;
+    let m = load::method(&s)?;
+    load::runnable(&m, "run")?;
+    let label = match &source {
+        Source::Path(p) => p.clone(),
+        Source::Json(_) => "scenario dict".into(),
+    };
+    let out = py.detach(|| {
+        let prepared = PreparedWorld::new(&s, s.seed)
+            .map_err(|e| format!("{}: {e}", Path::new(&label).display()))?;
+        Ok::<_, String>(run_mission(&prepared, &m, Recording::default()))
+    });
+    let out = out.map_err(value_error)?;
+    output_dict(py, &s.name, &out)
+}
+
+/// The paired batch (`swarmsearch batch`, without files): `(rows, wall_ms, summary)`, the rows
+/// as a list of dicts in (world, method) order.
+#[pyfunction]
+#[pyo3(signature = (scenario, scenario_json, sets, methods, runs, seed=None, planner=None, baseline=None, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn batch<'py>(
+    py: Python<'py>,
+    scenario: Option<String>,
+    scenario_json: Option<String>,
+    sets: Vec<String>,
+    methods: Vec<String>,
+    runs: u32,
+    seed: Option<u64>,
+    planner: Option<String>,
+    baseline: Option<String>,
+    jobs: Option<usize>,
+) -> PyResult<(Bound<'py, PyList>, Vec<f64>, Bound<'py, PyAny>)> {
+    let source = source(scenario, scenario_json)?;
+    let s = load::scenario(&source, &sets, None, planner.as_deref(), None)?;
+    let mut ms: Vec<Method> = Vec::new();
+    for n in &methods {
+        let m = Method::parse(n, &s.planner).map_err(|e| value_error(format!("methods: {e}")))?;
+        load::runnable(&m, "batch")?;
+        if !ms.iter().any(|x| x.name() == m.name()) {
+            ms.push(m);
+        }
+    }
+    if ms.is_empty() {
+        return Err(value_error("methods: give at least one method"));
+    }
+    if runs == 0 {
+        return Err(value_error("runs: give at least one world"));
+    }
+    let names: Vec<String> = ms.iter().map(|m| m.name().to_string()).collect();
+    let baseline = match baseline {
+        Some(b) => {
+            let m =
+                Method::parse(&b, &s.planner).map_err(|e| value_error(format!("baseline: {e}")))?;
+            if !names.iter().any(|n| n == m.name()) {
+                return Err(value_error(format!(
+                    "baseline: {:?} is not among the methods ({})",
+                    m.name(),
+                    names.join(", ")
+                )));
+            }
+            m.name().to_string()
+        }
+        None if names.iter().any(|n| n == "tpm") => "tpm".into(),
+        None => names[0].clone(),
+    };
+    let base = seed.unwrap_or(s.seed);
+    let jobs = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let spec = BatchSpec {
+        scenario: s,
+        methods: ms,
+        runs,
+        seed: base,
+        shard: None,
+        jobs,
+        steps: false,
+        example: false,
+    };
+    // The worlds run on `jobs` threads with the GIL released: other Python threads go on.
+    let results = py.detach(|| run_batch(&spec, &())).map_err(value_error)?;
+    let rows: Vec<_> = results.iter().map(|r| r.row.clone()).collect();
+    let wall: Vec<f64> = results.iter().map(|r| r.wall_ms).collect();
+    let summary = summarise(&rows, &names, &baseline, runs, base);
+    let list = PyList::empty(py);
+    for r in &rows {
+        list.append(pythonize::pythonize(py, r)?)?;
+    }
+    Ok((list, wall, pythonize::pythonize(py, &summary)?))
+}
+
+/// The source named by the Python arguments.
+pub fn source(path: Option<String>, json: Option<String>) -> PyResult<Source> {
+    match (path, json) {
+        (_, Some(j)) => Ok(Source::Json(j)),
+        (Some(p), None) => Ok(Source::Path(p)),
+        (None, None) => Err(value_error("scenario: give a name, a path or a dict")),
+    }
+}
