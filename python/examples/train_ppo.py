@@ -6,37 +6,64 @@ on worlds it never trained on.
     python python/examples/train_ppo.py [--minutes 4] [--out python/examples/ppo_learning_curve.png]
 
 The task: the `small` scenario (200 x 200 cells, 4 UAVs, 3 targets) with a coarse observation
-(11 x 11 pixels over 88 cells), the default reward (captures plus probability mass searched,
-minus forbidden moves and losses). Training worlds come from batch seed 1000, the evaluation
-from batch seed 7 (`swarmsearch batch small --seed 7` flies the same worlds).
+(9 x 9 pixels over 90 cells), the default reward (captures plus probability mass searched,
+minus forbidden moves and losses). The policy turns rather than picks one of the eight cells
+(`TurnActions`: left 45 degrees, straight on, right 45 degrees, the turn limit phi_max of
+eq. (2) as the action space), a common choice for fixed-wing UAVs. Training worlds come from
+batch seed 1000, the evaluation from batch seed 7 (`swarmsearch batch small --seed 7` flies the
+same worlds).
 """
 
 import argparse
 import time
 
+import gymnasium
 import numpy as np
 
 import swarmsearch
 from swarmsearch.env import SwarmSearchEnv
 
 SCENARIO = "small"
-SETTINGS = dict(obs_size=11, view=88.0)
+SETTINGS = dict(obs_size=9, view=90.0)
 EVAL_SEED, EVAL_WORLDS = 7, 10
+ANGLES = np.arctan2([m[1] for m in swarmsearch.MOVES], [m[0] for m in swarmsearch.MOVES])
+
+
+class TurnActions(gymnasium.Wrapper):
+    """Each UAV's action relative to its heading: 0 turns left 45 degrees, 1 flies straight on,
+    2 turns right 45 degrees (mapped to the neighbour move in that direction)."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.action_space = gymnasium.spaces.MultiDiscrete(np.full(env.n_agents, 3))
+
+    def moves(self, action):
+        st = self._obs["state"]
+        want = np.arctan2(st[:, 2], st[:, 1]) + (1 - np.asarray(action)) * (np.pi / 4)
+        diff = np.angle(np.exp(1j * (ANGLES[None, :] - want[:, None])))
+        return np.argmin(np.abs(diff), axis=1)
+
+    def reset(self, **kwargs):
+        self._obs, info = self.env.reset(**kwargs)
+        return self._obs, info
+
+    def step(self, action):
+        self._obs, *rest = self.env.step(self.moves(action))
+        return (self._obs, *rest)
 
 
 def make(seed):
     def thunk():
         from stable_baselines3.common.monitor import Monitor
 
-        env = SwarmSearchEnv(SCENARIO, seed=seed, **SETTINGS)
-        return Monitor(env)
+        return Monitor(TurnActions(SwarmSearchEnv(SCENARIO, seed=seed, **SETTINGS)))
 
     return thunk
 
 
 def evaluate(policy, label):
     """Mean return and captures over the evaluation worlds (world i of batch seed EVAL_SEED)."""
-    env = SwarmSearchEnv(SCENARIO, record=True, **SETTINGS)
+    env = TurnActions(SwarmSearchEnv(SCENARIO, record=True, **SETTINGS))
     returns, captured = [], []
     rng = np.random.default_rng(0)
     for i in range(EVAL_WORLDS):
@@ -48,7 +75,7 @@ def evaluate(policy, label):
             ret += r
             done = term or trunc
         returns.append(ret)
-        captured.append(env.summary()["captured"])
+        captured.append(env.unwrapped.summary()["captured"])
     print(f"{label:>28}: return {np.mean(returns):6.3f}, captured {np.mean(captured):.2f} "
           f"(mean of {EVAL_WORLDS} unseen worlds)")
     return float(np.mean(returns)), float(np.mean(captured))
@@ -99,17 +126,21 @@ def main():
     print(f"trained {model.num_timesteps} steps ({len(budget.curve)} episodes) in {took:.0f} s")
 
     def ppo(env, obs, rng):
-        act, _ = model.predict(obs, deterministic=True)
+        act, _ = model.predict(obs, deterministic=False)
         return act
 
     def uniform(env, obs, rng):
-        return rng.integers(0, 8, env.n_agents)
+        return rng.integers(0, 3, env.unwrapped.n_agents)
 
     def expert(env, obs, rng):
-        return env.expert_actions()
+        # The planner's moves, as turns (its moves are within the turn limit).
+        moves = env.unwrapped.expert_actions()
+        heading = np.arctan2(obs["state"][:, 2], obs["state"][:, 1])
+        turn = np.angle(np.exp(1j * (ANGLES[moves] - heading)))
+        return np.clip(1 - np.round(turn / (np.pi / 4)), 0, 2).astype(int)
 
     scores = {
-        "random": evaluate(uniform, "random actions"),
+        "random": evaluate(uniform, "random turns"),
         "ppo": evaluate(ppo, "PPO"),
         "expert": evaluate(expert, "built-in planner (aco_apf)"),
     }
@@ -126,9 +157,9 @@ def main():
         w = max(len(rets) // 20, 5)
         smooth = np.convolve(rets, np.ones(w) / w, mode="valid")
         ax.plot(steps[w - 1:], smooth, color="#0072B2", lw=2, label=f"mean of {w}")
-    for key, colour, name in [("random", "#999999", "random actions"),
+    for key, colour, name in [("random", "#999999", "random turns"),
                               ("expert", "#D55E00", "built-in planner (aco_apf)"),
-                              ("ppo", "#009E73", "PPO, final (deterministic)")]:
+                              ("ppo", "#009E73", "PPO, final")]:
         ax.axhline(scores[key][0], color=colour, ls="--", lw=1.2,
                    label=f"{name}: {scores[key][0]:.2f} on unseen worlds")
     ax.set_xlabel("environment steps")
