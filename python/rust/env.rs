@@ -6,11 +6,11 @@ use crate::load::{self, value_error};
 use crate::obs::{self, CHANNELS, ObsConfig, STATE, STATE_LEN};
 use crate::runs::{output_dict, source};
 use crate::sim::{Rewards, Sim, SimConfig, StepResult};
+use crate::workers::Workers;
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use rayon::prelude::*;
 use swarmsearch::driver::Returns;
 use swarmsearch::planning::moves::NEIGHBOURS;
 
@@ -362,7 +362,7 @@ impl Env {
 #[pyclass(module = "swarmsearch._native")]
 pub struct VecEnv {
     sims: Vec<Sim>,
-    pool: rayon::ThreadPool,
+    workers: Workers,
     base: u64,
     next_world: u64,
     needs_reset: Vec<bool>,
@@ -420,31 +420,23 @@ impl VecEnv {
                 .map(|n| n.get())
                 .unwrap_or(1)
         });
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.max(1))
-            .build()
-            .map_err(|e| value_error(format!("threads: {e}")))?;
+        let workers = Workers::new(threads).map_err(value_error)?;
         let base = seed.unwrap_or(cfg.scenario.seed);
         let sims = py
             .detach(|| {
-                pool.install(|| {
-                    (0..num_envs)
-                        .into_par_iter()
-                        .map(|i| {
-                            let mut s = Sim::new(
-                                cfg.clone(),
-                                swarmsearch::seeds::world_seed(base, i as u64),
-                            )?;
-                            s.batch = Some((base, i as u64));
-                            Ok(s)
-                        })
-                        .collect::<Result<Vec<_>, String>>()
-                })
+                workers
+                    .run((0..num_envs as u64).collect(), |i| {
+                        let mut s = Sim::new(cfg.clone(), swarmsearch::seeds::world_seed(base, i))?;
+                        s.batch = Some((base, i));
+                        Ok(s)
+                    })
+                    .into_iter()
+                    .collect::<Result<Vec<_>, String>>()
             })
             .map_err(value_error)?;
         Ok(Self {
             sims,
-            pool,
+            workers,
             base,
             next_world: num_envs as u64,
             needs_reset: vec![false; num_envs],
@@ -458,12 +450,13 @@ impl VecEnv {
     fn reset<'py>(&mut self, py: Python<'py>, base: u64) -> PyResult<ObsArrays<'py>> {
         let n = self.sims.len();
         let sims = &mut self.sims;
+        let workers = &self.workers;
         py.detach(|| {
-            self.pool.install(|| {
-                sims.par_iter_mut()
-                    .enumerate()
-                    .try_for_each(|(i, s)| s.reset_batch(base, i as u64))
-            })
+            let tasks: Vec<_> = sims.iter_mut().enumerate().collect();
+            workers
+                .run(tasks, |(i, s)| s.reset_batch(base, i as u64))
+                .into_iter()
+                .collect::<Result<(), String>>()
         })
         .map_err(value_error)?;
         self.base = base;
@@ -479,14 +472,15 @@ impl VecEnv {
         let mut b = Buffers::new(n, a, &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
         let sims = &self.sims;
+        let workers = &self.workers;
         py.detach(|| {
-            self.pool.install(|| {
-                sims.par_iter()
-                    .zip(b.maps.par_chunks_mut(lm))
-                    .zip(b.state.par_chunks_mut(ls))
-                    .zip(b.mask.par_chunks_mut(lk))
-                    .for_each(|(((s, m), st), k)| s.observe(m, st, k));
-            })
+            let tasks: Vec<_> = sims
+                .iter()
+                .zip(b.maps.chunks_mut(lm))
+                .zip(b.state.chunks_mut(ls))
+                .zip(b.mask.chunks_mut(lk))
+                .collect();
+            workers.run(tasks, |(((s, m), st), k)| s.observe(m, st, k));
         });
         b.arrays(py, &[n, a], &cfg)
     }
@@ -537,32 +531,35 @@ impl VecEnv {
         }
         let base = self.base;
         let sims = &mut self.sims;
+        let workers = &self.workers;
         let results: Result<Vec<StepResult>, String> = py.detach(|| {
-            self.pool.install(|| {
-                sims.par_iter_mut()
-                    .zip(b.maps.par_chunks_mut(lm))
-                    .zip(b.state.par_chunks_mut(ls))
-                    .zip(b.mask.par_chunks_mut(lk))
-                    .zip(actions.par_chunks(a))
-                    .zip(resets.par_iter())
-                    .map(|(((((s, m), st), k), act), reset)| {
-                        let r = match reset {
-                            Some(w) => {
-                                s.reset_batch(base, *w)?;
-                                StepResult {
-                                    rewards: vec![0.0; a],
-                                    terminated: vec![false; a],
-                                    illegal: vec![false; a],
-                                    ..Default::default()
-                                }
+            let tasks: Vec<_> = sims
+                .iter_mut()
+                .zip(b.maps.chunks_mut(lm))
+                .zip(b.state.chunks_mut(ls))
+                .zip(b.mask.chunks_mut(lk))
+                .zip(actions.chunks(a))
+                .zip(resets.iter())
+                .collect();
+            workers
+                .run(tasks, |(((((s, m), st), k), act), reset)| {
+                    let r = match reset {
+                        Some(w) => {
+                            s.reset_batch(base, *w)?;
+                            StepResult {
+                                rewards: vec![0.0; a],
+                                terminated: vec![false; a],
+                                illegal: vec![false; a],
+                                ..Default::default()
                             }
-                            None => s.step(act),
-                        };
-                        s.observe(m, st, k);
-                        Ok(r)
-                    })
-                    .collect()
-            })
+                        }
+                        None => s.step(act),
+                    };
+                    s.observe(m, st, k);
+                    Ok(r)
+                })
+                .into_iter()
+                .collect()
         });
         let results = results.map_err(value_error)?;
         for (r, flag) in results.iter().zip(self.needs_reset.iter_mut()) {

@@ -9,6 +9,7 @@ mod obs;
 mod render;
 mod runs;
 mod sim;
+mod workers;
 
 use pyo3::prelude::*;
 
