@@ -4,14 +4,15 @@ stepped with uniform random actions (0-7 for ours, 0-8 for DSSE's nine) on 40 x 
 and 1000 x 1000 grids with 4 UAVs, one after another in the same process.
 
     pip install ./python dsse
-    python python/bench/bench_envs.py [--seconds 5] [--write-doc docs/PERFORMANCE.md]
+    python python/bench/bench_envs.py [--seconds 10] [--write-doc docs/PERFORMANCE.md]
 
 env-steps/s counts calls of ``step`` per second times the worlds each steps (1, or N for the
-vectorised env); agent-steps/s multiplies by the 4 UAVs. Episodes reset when they end (resets
-included in the time): ours when the mission ends, DSSE's at its timestep_limit (200) or when
-every person is found. Each measurement starts after every world has finished one episode.
-Our observation is the default one (6 x 21 x 21 crop per agent plus
-state and action mask), computed every step.
+vectorised env and for Gymnasium's SyncVectorEnv of N single envs); agent-steps/s multiplies
+by the 4 UAVs. Episodes reset when they end (resets included in the time): ours when the
+mission ends, DSSE's at its timestep_limit (200) or when every person is found. Each
+measurement starts after every world has finished one episode. Our observation is the default
+one (6 x 21 x 21 crop per agent, state and action mask), computed every step. The last column,
+agent-steps per CPU-second of the process, tells how much of a figure is the machine's load.
 """
 
 from __future__ import annotations
@@ -50,20 +51,25 @@ def scenario(grid: int) -> tuple[str, dict]:
     }
 
 
-def timed(step, seconds: float, warm) -> tuple[int, float]:
+def timed(step, seconds: float, warm) -> tuple[int, float, float]:
     """Call ``step()`` (which returns how many env-steps it made) until ``warm()`` says every
     world has finished an episode (so that the timing is of missions in their steady state,
     resets and the first touches of new worlds' maps included at their rate), then for about
-    ``seconds``."""
+    ``seconds``. Returns (env-steps, wall seconds, CPU seconds of the process)."""
     while not warm():
         step()
-    n, start = 0, time.perf_counter()
+    n, start, cpu = 0, time.perf_counter(), time.process_time()
     while True:
         for _ in range(16):
             n += step()
         elapsed = time.perf_counter() - start
         if elapsed >= seconds:
-            return n, elapsed
+            return n, elapsed, time.process_time() - cpu
+
+
+def rates(n: int, wall: float, cpu: float) -> tuple[float, float]:
+    """(env-steps per wall second, env-steps per CPU second)."""
+    return n / wall, n / cpu
 
 
 def ours_parallel(grid: int, seconds: float) -> float:
@@ -83,8 +89,7 @@ def ours_parallel(grid: int, seconds: float) -> float:
         env.step(dict(zip(env.agents, acts.tolist())))
         return 1
 
-    n, t = timed(step, seconds, lambda: episodes[0] > 0)
-    return n / t
+    return rates(*timed(step, seconds, lambda: episodes[0] > 0))
 
 
 def ours_single(grid: int, seconds: float) -> float:
@@ -103,8 +108,7 @@ def ours_single(grid: int, seconds: float) -> float:
             episodes[0] += 1
         return 1
 
-    n, t = timed(step, seconds, lambda: episodes[0] > 0)
-    return n / t
+    return rates(*timed(step, seconds, lambda: episodes[0] > 0))
 
 
 def ours_vector(grid: int, seconds: float, num_envs: int, threads: int) -> float:
@@ -121,8 +125,28 @@ def ours_vector(grid: int, seconds: float, num_envs: int, threads: int) -> float
         reset[:] |= info["was_reset"]
         return num_envs
 
-    n, t = timed(step, seconds, lambda: reset.all())
-    return n / t
+    return rates(*timed(step, seconds, lambda: reset.all()))
+
+
+def ours_sync(grid: int, seconds: float, num_envs: int) -> tuple[float, float]:
+    """The same worlds as the vectorised env, as single envs in Gymnasium's SyncVectorEnv
+    (what a user would otherwise step): one thread, the worlds in turn from Python."""
+    import gymnasium
+    from swarmsearch.env import SwarmSearchEnv
+
+    s, sets = scenario(grid)
+    env = gymnasium.vector.SyncVectorEnv(
+        [lambda: SwarmSearchEnv(s, set=sets) for _ in range(num_envs)])
+    rng = np.random.default_rng(0)
+    env.reset(seed=1)
+    done = np.zeros(num_envs, dtype=bool)
+
+    def step():
+        _, _, term, trunc, _ = env.step(rng.integers(0, 8, (num_envs, UAVS)))
+        done[:] |= term | trunc
+        return num_envs
+
+    return rates(*timed(step, seconds, lambda: done.all()))
 
 
 def dsse(grid: int, seconds: float) -> float:
@@ -146,38 +170,44 @@ def dsse(grid: int, seconds: float) -> float:
         env.step(dict(zip(env.agents, acts.tolist())))
         return 1
 
-    n, t = timed(step, seconds, lambda: episodes[0] > 0)
-    return n / t
+    return rates(*timed(step, seconds, lambda: episodes[0] > 0))
 
 
 def measure(seconds: float, num_envs: int, threads: int) -> dict:
     out = {}
     for g in GRIDS:
         row = {
-            "dsse": dsse(g, seconds),
+            "DSSE": dsse(g, seconds),
             "parallel": ours_parallel(g, seconds),
             "single": ours_single(g, seconds),
-            "vector": ours_vector(g, seconds, num_envs, threads),
+            f"vectorised ({num_envs} worlds, {threads} threads)": ours_vector(
+                g, seconds, num_envs, threads),
+            f"{num_envs} single envs in Gymnasium's SyncVectorEnv": ours_sync(g, seconds, num_envs),
         }
         out[g] = row
-        print(f"{g:>5} x {g:<5}: " + ", ".join(f"{k} {v:,.0f} env-steps/s" for k, v in row.items()),
-              flush=True)
+        print(f"{g:>5} x {g:<5}: " + ", ".join(f"{k} {v[0]:,.0f}" for k, v in row.items())
+              + " env-steps/s", flush=True)
     return out
 
 
-def table(res: dict, num_envs: int, threads: int) -> str:
+def table(res: dict) -> str:
     lines = [
-        f"| grid | DSSE | parallel env | single env | vectorised env ({num_envs} worlds, "
-        f"{threads} threads) | parallel / DSSE | vectorised / DSSE | vectorised / single "
-        "(agent-steps) |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| grid | environment | env-steps/s | agent-steps/s | x DSSE | agent-steps per CPU-second |",
+        "| --- | --- | ---: | ---: | ---: | ---: |",
     ]
-    for g, r in res.items():
-        lines.append(
-            f"| {g} x {g} | {r['dsse']:,.0f} | {r['parallel']:,.0f} | {r['single']:,.0f} | "
-            f"{r['vector']:,.0f} | {r['parallel'] / r['dsse']:,.1f}x | "
-            f"{r['vector'] / r['dsse']:,.1f}x | {r['vector'] / r['single']:.2f}x |"
-        )
+    ratios = []
+    for g, row in res.items():
+        dsse_rate = row["DSSE"][0]
+        for name, (rate, per_cpu) in row.items():
+            x = "1" if name == "DSSE" else f"**{rate / dsse_rate:,.1f}x**"
+            lines.append(f"| {g} x {g} | {name} | {rate:,.0f} | {UAVS * rate:,.0f} | {x} | "
+                         f"{UAVS * per_cpu:,.0f} |")
+        vec = next(v for k, v in row.items() if k.startswith("vectorised"))
+        sync = next(v for k, v in row.items() if "SyncVectorEnv" in k)
+        ratios.append(f"{g} x {g}: **{vec[0] / row['single'][0]:.2f}x** the single env, "
+                      f"{vec[0] / sync[0]:.2f}x the SyncVectorEnv")
+    lines.append("")
+    lines.append("Vectorised env, agent-steps/s: " + "; ".join(ratios) + ".")
     return "\n".join(lines)
 
 
@@ -203,13 +233,14 @@ def main() -> int:
     ap.add_argument("--write-doc", help="replace the marked block of this Markdown file")
     a = ap.parse_args()
     res = measure(a.seconds, a.num_envs, a.threads)
-    text = table(res, a.num_envs, a.threads)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    text = table(res)
     text = (
-        f"env-steps/s, uniform random actions, 4 UAVs (agent-steps/s are 4x these); "
+        f"Uniform random actions, 4 UAVs; "
         f"{a.seconds:g} s per cell after a warm-up of one episode per world, measured one "
         f"after another in one process "
         f"(`python python/bench/bench_envs.py`), Python {platform.python_version()}, "
-        f"{os.cpu_count()} cores.\n\n" + text
+        f"{os.cpu_count()} cores, load average {load:.1f} when it ended.\n\n" + text
     )
     print(text)
     if a.json:
