@@ -375,7 +375,7 @@ class SwarmSearchEnv(gymnasium.Env):
         super().reset(seed=seed)
         _reset(self._env, self._worlds, seed, options)
         maps, state, mask = self._env.observe()
-        info = {"controlled": np.array(self._env.controlled()), "world_seed": self._env.world_seed}
+        info = {"controlled": np.array(self._env.controlled()), "world_seed": np.uint64(self._env.world_seed)}
         return {"map": maps, "state": state, "action_mask": mask}, info
 
     def step(self, action):
@@ -385,7 +385,7 @@ class SwarmSearchEnv(gymnasium.Env):
             "controlled": np.array(self._env.controlled()),
             "illegal": illegal,
             "agent_rewards": rew,
-            "world_seed": self._env.world_seed,
+            "world_seed": np.uint64(self._env.world_seed),
         }
         obs = {"map": maps, "state": state, "action_mask": mask}
         return obs, float(team), bool(ended and not timed_out), bool(timed_out), info
