@@ -25,10 +25,7 @@ fn names() -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
             .iter()
             .map(|p| p.name())
             .collect(),
-        swarmsearch::scenario::EMBEDDED
-            .iter()
-            .map(|(n, _)| *n)
-            .collect(),
+        swarmsearch::scenario::builtin_names().collect(),
     )
 }
 

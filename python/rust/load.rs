@@ -6,7 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
 use swarmsearch::methods::Method;
-use swarmsearch::scenario::{Scenario, check, load_with_sets, override_fields};
+use swarmsearch::scenario::{Scenario, check, load_scenario_or_builtin, override_fields};
 
 /// Where a scenario comes from.
 pub enum Source {
@@ -54,7 +54,7 @@ pub fn scenario(
         sets.push(format!("seed={s}"));
     }
     match source {
-        Source::Path(p) => load_with_sets(Path::new(p), &sets).map_err(value_error),
+        Source::Path(p) => load_scenario_or_builtin(Path::new(p), &sets).map_err(value_error),
         Source::Json(text) => {
             let s: Scenario = serde_json::from_str(text)
                 .map_err(|e| value_error(format!("scenario dict: {e}")))?;

@@ -10,7 +10,7 @@ A thin layer over the Rust crate: every mission is flown by the crate itself.
   ``to_polars()``, ``summary``).
 - ``swarmsearch.env``: PettingZoo and Gymnasium environments for learning planners.
 
-Scenarios are an embedded name (``"paper"``, ``"small"``, ``"swarm8"``), a RON file's path, or a
+Scenarios are an embedded name (``swarmsearch.SCENARIOS``: ``"paper"``, ``"small"``, ...), a RON file's path, or a
 dict of the scenario's fields (``docs/SCENARIOS.md``); ``set`` overrides fields by path
 (``{"uavs.count": 8}``), as ``--set`` does. A bad scenario raises ``ValueError`` with the
 command line's message.

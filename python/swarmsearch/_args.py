@@ -17,7 +17,7 @@ def scenario_source(scenario: ScenarioLike) -> tuple[str | None, str | None]:
     if isinstance(scenario, (str, os.PathLike)):
         return os.fspath(scenario), None
     raise TypeError(
-        f"scenario: expected a name ('paper', 'small', 'swarm8'), a path or a dict, "
+        f"scenario: expected an embedded scenario's name ('paper', 'small', ...), a path or a dict, "
         f"not {type(scenario).__name__}"
     )
 

@@ -86,7 +86,14 @@ def fly_expert(env):
 
 @pytest.mark.parametrize(
     "scenario,method,planner,seed",
-    [("paper", "mtpm", "aco_apf", 7), ("small", "tpm", "random", 3), ("small", "uniform", "aco_apf", 1)],
+    [
+        ("paper", "mtpm", "aco_apf", 7),
+        ("small", "tpm", "random", 3),
+        ("small", "uniform", "aco_apf", 1),
+        ("small", "uniform", "lawnmower", 2),
+        ("small", "mtpm", "greedy", 4),
+        ("small", "mtpm", "tour", 5),
+    ],
 )
 def test_the_expert_flies_the_cli_mission(cli, tmp_path, scenario, method, planner, seed):
     out = tmp_path / "run"
