@@ -11,6 +11,7 @@
 
 pub mod agents;
 pub mod experiment;
+pub mod knowledge;
 pub mod maps;
 pub mod methods;
 pub mod metrics;

@@ -5,6 +5,7 @@
 //! messages in [`crate::mission`], the schedule in [`crate::schedule`].
 
 use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, UavRng};
+use crate::knowledge::{DiscLog, LocalMap, LocalMaps, SwarmKnowledge};
 use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::methods::{Method, PriorMethod};
 use crate::metrics::{Recorder, Recording, StepMetrics};
@@ -157,19 +158,44 @@ impl Plugin for SwarmCorePlugin {
             .add_message::<UavLost>()
             .add_message::<MissionEnded>();
         let world = app.world_mut();
-        world.insert_resource(SensorKernel::new(p.r_uav, p.lambda_p, p.lambda_aco));
+        world.insert_resource(SensorKernel::with_detection(
+            p.r_uav,
+            &p.assumed_detection,
+            p.lambda_aco,
+        ));
         let mut prob = ProbabilityMap::new(spec.width, spec.height, prior);
         prob.track_sum(self.recording.search_rate_each_step);
+        let n_uav = p.uav_count as usize;
+        if p.per_uav_knowledge() {
+            // Each UAV's own maps, from the same prior (see `crate::knowledge`).
+            let mut own = prob.clone();
+            own.track_sum(false);
+            world.insert_resource(LocalMaps {
+                maps: (0..n_uav)
+                    .map(|_| LocalMap {
+                        prob: own.clone(),
+                        aco: PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise),
+                        cov: CoverageMap::new(cells),
+                    })
+                    .collect(),
+            });
+            world.insert_resource(DiscLog {
+                discs: vec![Vec::new(); n_uav],
+            });
+        }
+        world.init_resource::<systems::comms::Outbox>();
+        let first_id = if p.tracks == crate::scenario::Tracks::Persistent {
+            spec.targets.len() as u32
+        } else {
+            0
+        };
+        world.insert_resource(SwarmKnowledge::new(p.per_uav_knowledge(), n_uav, first_id));
         world.insert_resource(prob);
         world.insert_resource(PheromoneMap::new(cells, p.aco_min, p.aco_max, p.aco_rise));
         world.insert_resource(CoverageMap::new(cells));
         world.insert_resource(StepMetrics::default());
         world.insert_resource(Time::<SimTime>::default());
-        world.insert_resource(Sightings(if self.prior.uses_sightings() {
-            crate::maps::probability::observations(spec, &p)
-        } else {
-            vec![Vec::new(); spec.targets.len()]
-        }));
+        world.insert_resource(Sightings(prepared.sightings_for(self.prior)));
         world.init_resource::<ReturnHandling>();
         world.init_resource::<SimulationControl>();
         for (index, pos) in spec.airports.iter().enumerate() {
@@ -183,10 +209,11 @@ impl Plugin for SwarmCorePlugin {
                 TargetId(i as u32),
                 Target {
                     orbit: *orbit,
-                    pos: orbit.position(0.0),
+                    pos: prepared.prehistory.start[i],
                     captured: None,
                     detected: false,
                 },
+                prepared.prehistory.motions[i].clone(),
             ));
         }
         let centre = DVec2::new(f64::from(spec.width), f64::from(spec.height)) / 2.0;
@@ -275,7 +302,9 @@ impl Plugin for SwarmCorePlugin {
             )
                 .chain()
                 .in_set(SwarmSystems::TargetMotion),
-            systems::sensing::sense.in_set(SwarmSystems::Sensing),
+            (systems::sensing::sense, systems::comms::exchange)
+                .chain()
+                .in_set(SwarmSystems::Sensing),
             (
                 systems::return_home::steer_home,
                 systems::safety::enforce_constraints,

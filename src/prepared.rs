@@ -1,10 +1,11 @@
 //! Per-world work done once and shared by every method run on the world: the world itself, the
 //! geodesic return field and each method's initial log-probability map.
 
-use crate::maps::probability::initial_log_map;
+use crate::maps::probability::initial_log_map_from;
 use crate::methods::PriorMethod;
 use crate::planning::geodesic::GeodesicField;
 use crate::scenario::{Params, ReturnPath, Scenario};
+use crate::world::sightings::{Prehistory, prehistory};
 use crate::world::{GenerateError, WorldSpec, build_world};
 use std::sync::{Arc, Mutex};
 
@@ -24,6 +25,9 @@ pub struct PreparedWorld {
     pub world: WorldSpec,
     /// The return field, when `return_path` is geodesic.
     pub geodesic: Option<GeodesicField>,
+    /// The targets before the mission: their sightings (what the swarm knows) and where each
+    /// is, and how it moves, at t = 0.
+    pub prehistory: Prehistory,
     priors: Mutex<Vec<CachedPrior>>,
 }
 
@@ -34,12 +38,14 @@ impl PreparedWorld {
         let world = build_world(scenario, world_seed)?;
         let geodesic = (params.switches.return_path == ReturnPath::Geodesic)
             .then(|| GeodesicField::new(&world, params.r_safe));
+        let prehistory = prehistory(&world, &params, world_seed);
         Ok(Arc::new(Self {
             scenario: scenario.clone(),
             params,
             world_seed,
             world,
             geodesic,
+            prehistory,
             priors: Mutex::new(Vec::new()),
         }))
     }
@@ -55,7 +61,26 @@ impl PreparedWorld {
         };
         match cached {
             Some(map) => Arc::try_unwrap(map).unwrap_or_else(|shared| shared.as_ref().clone()),
-            None => initial_log_map(&self.world, method, &self.params),
+            None => self.compute_prior(method),
+        }
+    }
+
+    fn compute_prior(&self, method: &dyn PriorMethod) -> Vec<f32> {
+        initial_log_map_from(
+            &self.world,
+            &self.prehistory.sightings,
+            method,
+            &self.params,
+        )
+    }
+
+    /// The prior sightings the swarm flies with under `method`: the sightings, or none when the
+    /// method uses none (`uniform`).
+    pub fn sightings_for(&self, method: &dyn PriorMethod) -> Vec<Vec<crate::methods::Observation>> {
+        if method.uses_sightings() {
+            self.prehistory.sightings.clone()
+        } else {
+            vec![Vec::new(); self.world.targets.len()]
         }
     }
 
@@ -74,7 +99,7 @@ impl PreparedWorld {
         if let Some(m) = cached(&self.priors.lock().unwrap_or_else(|e| e.into_inner())) {
             return m;
         }
-        let map = Arc::new(initial_log_map(&self.world, method, &self.params));
+        let map = Arc::new(self.compute_prior(method));
         let mut cache = self.priors.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(m) = cached(&cache) {
             return m;

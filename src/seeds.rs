@@ -24,3 +24,26 @@ pub fn uav_seed(world: u64, uav: u32) -> u64 {
 pub fn generator_seed(world: u64) -> u64 {
     splitmix64(world ^ 0x4745_4E00) // "GEN"
 }
+
+/// Seed of a named stream of the world with seed `world`: `tag` names the stream (four ASCII
+/// letters, e.g. `b"MOTN"`), `index` the entity (a target, a UAV).
+pub fn stream_seed(world: u64, tag: &[u8; 4], index: u64) -> u64 {
+    let tag = u64::from(u32::from_be_bytes(*tag));
+    splitmix64(world ^ splitmix64(tag.wrapping_mul(0x1_0000_0001) ^ splitmix64(index)))
+}
+
+/// A uniform draw in [0, 1) keyed by its identity alone (a world, a stream tag and up to three
+/// indices such as a step, a UAV and a target): counter-based, so it depends on no order of
+/// evaluation.
+pub fn keyed_unit(world: u64, tag: &[u8; 4], a: u64, b: u64, c: u64) -> f64 {
+    let h = splitmix64(stream_seed(world, tag, a) ^ splitmix64(b ^ splitmix64(c.wrapping_add(1))));
+    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal draw from `rng` (Box-Muller, with libm so it is the same everywhere).
+pub fn normal(rng: &mut impl rand::Rng) -> f64 {
+    use rand::RngExt;
+    let u: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let v: f64 = rng.random();
+    libm::sqrt(-2.0 * libm::log(u)) * libm::cos(std::f64::consts::TAU * v)
+}

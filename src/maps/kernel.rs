@@ -39,6 +39,23 @@ pub fn search_factor(lambda: f64, d: f64, r: f64) -> f64 {
 impl SensorKernel {
     /// Build the disc of radius `r` for the two elimination coefficients.
     pub fn new(r: f64, lambda_p: f64, lambda_aco: f64) -> Self {
+        Self::with_detection(
+            r,
+            &crate::scenario::Detection::Quartic(lambda_p),
+            lambda_aco,
+        )
+    }
+
+    /// Build the disc of radius `r` whose P factor is the Bayesian update of a look that found
+    /// nothing with the assumed detection model: 1 - pd(d) (MODEL.md section 3: the paper's
+    /// `1 - lambda_P (1 - d^4 / R^4)` is `quartic(lambda_P)`'s, computed the same way, bit for
+    /// bit), and the Aco factor of eq. (9).
+    pub fn with_detection(r: f64, assumed: &crate::scenario::Detection, lambda_aco: f64) -> Self {
+        use crate::scenario::Detection;
+        let p_factor = |d: f64| match *assumed {
+            Detection::Quartic(lambda) => search_factor(lambda, d, r),
+            other => 1.0 - other.pd(d, r),
+        };
         let ri = r.floor() as i32;
         let (mut rows, mut log_p, mut removed_p, mut aco) = (vec![], vec![], vec![], vec![]);
         for dy in -ri..=ri {
@@ -54,7 +71,7 @@ impl SensorKernel {
             });
             for dx in -half..=half {
                 let d = f64::from(dx * dx + dy * dy).sqrt();
-                let fp = search_factor(lambda_p, d, r);
+                let fp = p_factor(d);
                 log_p.push(libm::log(fp) as f32);
                 removed_p.push((1.0 - fp) as f32);
                 aco.push(search_factor(lambda_aco, d, r) as f32);

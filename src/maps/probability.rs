@@ -59,8 +59,10 @@ pub fn exp_approx(x: f32) -> f32 {
     f32::from_bits(((n + 127) as u32) << 23) * p
 }
 
-/// The prior observations of eq. (3): target i seen `n_scan` times `tau_scan` apart, the last at
-/// t = 0 (MODEL.md section 4).
+/// The paper's prior observations of eq. (3): target i seen exactly `n_scan` times `tau_scan`
+/// apart on its orbit, the last at t = 0 (MODEL.md section 4). The sightings a mission uses, with
+/// the scenario's noise, age and unsighted targets, are [`crate::world::sightings`]'s, which are
+/// these when the scenario keeps the paper's.
 pub fn observations(world: &WorldSpec, p: &Params) -> Vec<Vec<Observation>> {
     world
         .targets
@@ -74,6 +76,7 @@ pub fn observations(world: &WorldSpec, p: &Params) -> Vec<Vec<Observation>> {
                         pos: orbit.position(t),
                         speed: v.length(),
                         heading: libm::atan2(v.y, v.x),
+                        t,
                     }
                 })
                 .collect()
@@ -225,14 +228,51 @@ impl Density {
 /// With `switches.log_space` the log-sum-exp is exact everywhere; without it (the paper's letter)
 /// the densities are linear doubles, which underflow to 0 (log P = -inf) far from the bands.
 pub fn initial_log_map(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
-    super::lanes::wide(
+    initial_log_map_from(world, &observations(world, p), method, p)
+}
+
+/// [`initial_log_map`] from the given sightings (one list per target; an empty list for a target
+/// never sighted). The expected number of targets never sighted is spread evenly over the map
+/// and added to the densities' sum: the swarm knows N_T, so that much mass is somewhere it has
+/// no sighting of.
+pub fn initial_log_map_from(
+    world: &WorldSpec,
+    sightings: &[Vec<Observation>],
+    method: &dyn PriorMethod,
+    p: &Params,
+) -> Vec<f32> {
+    let mut map = super::lanes::wide(
         #[inline(always)]
-        || initial_log_map_in(world, method, p),
-    )
+        || initial_log_map_in(world, sightings, method, p),
+    );
+    let unsighted = sightings.iter().filter(|s| s.is_empty()).count();
+    if method.uses_sightings() && unsighted > 0 {
+        let cells = f64::from(world.width) * f64::from(world.height);
+        let floor = libm::log(unsighted as f64 / cells);
+        for l in &mut map {
+            *l = log_add(f64::from(*l), floor) as f32;
+        }
+    }
+    map
+}
+
+/// ln(e^a + e^b), exact far from 0 on either side.
+pub fn log_add(a: f64, b: f64) -> f64 {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    if lo == f64::NEG_INFINITY {
+        hi
+    } else {
+        hi + libm::log1p(libm::exp(lo - hi))
+    }
 }
 
 #[inline(always)]
-fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -> Vec<f32> {
+fn initial_log_map_in(
+    world: &WorldSpec,
+    sightings: &[Vec<Observation>],
+    method: &dyn PriorMethod,
+    p: &Params,
+) -> Vec<f32> {
     let (w, h) = (world.width, world.height);
     if !method.uses_sightings() {
         // The uniform prior: N_T / (Lx Ly) everywhere (ln 0 = -inf with no target).
@@ -242,7 +282,7 @@ fn initial_log_map_in(world: &WorldSpec, method: &dyn PriorMethod, p: &Params) -
     }
     // A plain loop (not an iterator adapter) so Density::new is inlined into the wide lanes.
     let mut dens: Vec<Density> = Vec::new();
-    for o in observations(world, p).iter().flatten() {
+    for o in sightings.iter().flatten() {
         dens.push(Density::new(o.pos, method.covariance(o, p), w, h));
     }
     let mut out = super::pages::filled(w as usize * h as usize, f32::NEG_INFINITY);
@@ -597,6 +637,53 @@ impl ProbabilityMap {
         }
         let lost: f64 = acc.iter().map(|&a| f64::from(a)).sum();
         self.sum = (self.sum - lost).max(0.0);
+    }
+
+    /// Add `mass` expected targets spread as an isotropic normal of standard deviation `sigma`
+    /// round `centre` (cut at 3 sigma, normalised over the on-map cells it reaches): a contact
+    /// the swarm has lost track of goes back into the map it searches. Nothing when no cell is
+    /// reached or `mass` is not positive.
+    pub fn add_blob(&mut self, centre: DVec2, sigma: f64, mass: f64) {
+        if !(mass > 0.0 && sigma > 0.0) {
+            return;
+        }
+        let reach = 3.0 * sigma;
+        let (w, h) = (self.width as i32, self.height as i32);
+        let x0 = ((centre.x - reach).floor() as i32).max(0);
+        let x1 = ((centre.x + reach).ceil() as i32).min(w - 1);
+        let y0 = ((centre.y - reach).floor() as i32).max(0);
+        let y1 = ((centre.y + reach).ceil() as i32).min(h - 1);
+        if x1 < x0 || y1 < y0 {
+            return;
+        }
+        let term = |x: i32, y: i32| {
+            let d = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5) - centre;
+            let q = d.length_squared() / (sigma * sigma);
+            (q <= 9.0).then(|| -0.5 * q)
+        };
+        let mut z = 0.0;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if let Some(t) = term(x, y) {
+                    z += libm::exp(t);
+                }
+            }
+        }
+        if z <= 0.0 {
+            return;
+        }
+        let log_scale = libm::log(mass / z);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if let Some(t) = term(x, y) {
+                    let i = super::cell_index(self.width, x, y);
+                    self.log_p[i] = log_add(f64::from(self.log_p[i]), t + log_scale) as f32;
+                }
+            }
+        }
+        if self.tracking {
+            self.sum += mass;
+        }
     }
 
     /// The probability mass inside the sensor disc centred at cell (cx, cy) and its P-weighted

@@ -20,7 +20,8 @@ pub use uniform::Uniform;
 use crate::scenario::Params;
 use glam::DVec2;
 
-/// One prior sighting: true position and the instantaneous velocity of eq. (1).
+/// One prior sighting: position and the instantaneous velocity of eq. (1), as seen (with the
+/// scenario's sighting noise, `prior.position_noise` and `prior.heading_noise`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
     /// (m0, n0), cells.
@@ -29,6 +30,8 @@ pub struct Observation {
     pub speed: f64,
     /// theta_T, radians from +x.
     pub heading: f64,
+    /// When it was taken, steps (t <= 0; the paper's last sighting is at t = 0).
+    pub t: f64,
 }
 
 /// A 2x2 covariance matrix.

@@ -6,7 +6,8 @@
 //! scenario's `decision` and `apf` options.
 
 use super::PluginPlanner;
-use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, UavRng, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_positions};
+use crate::knowledge::Known;
 use crate::maps::{CoverageMap, Crescents, PheromoneMap, ProbabilityMap, SensorKernel, cell_index};
 use crate::metrics::Recorder;
 use crate::mission::Mission;
@@ -54,18 +55,19 @@ impl Plugin for AcoApf {
 }
 
 /// Eq. (12) for every Searching UAV: repulsions (obstacles, other UAVs, map edges) plus the
-/// strongest target attraction (and the prior attraction field when the scenario asks for it).
+/// strongest attraction of a contact the UAV knows of (and the prior attraction field when the
+/// scenario asks for it). A contact attracts only within R_uav, so with the paper's sensor (every
+/// target within R_uav detected) these are the uncaptured targets within R_uav, as in the paper.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_forces(
     mission: Res<Mission>,
     p: Res<Params>,
-    prob: Res<ProbabilityMap>,
+    known: Known,
     kernel: Res<SensorKernel>,
     mut uav_order: InIdOrder<UavId>,
-    mut target_order: InIdOrder<TargetId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<&Target, With<TargetId>>,
 ) {
+    let k = mission.step;
     let flying = flying_positions(
         uav_order
             .entities()
@@ -73,14 +75,8 @@ pub fn compute_forces(
             .filter_map(|&(_, e)| uavs.get(e).ok())
             .map(|(id, u, _)| (id, u)),
     );
-    let free_targets: Vec<DVec2> = target_order
-        .entities()
-        .iter()
-        .filter_map(|&(_, e)| targets.get(e).ok())
-        .filter(|t| t.captured.is_none())
-        .map(|t| t.pos)
-        .collect();
-    let mut attractors = free_targets.clone();
+    let mut contacts: Vec<DVec2> = Vec::new();
+    let mut attractors: Vec<DVec2> = Vec::new();
     let world = &mission.prepared.world;
     let mut others = Vec::with_capacity(flying.len());
     for (id, uav, mut steer) in &mut uavs {
@@ -88,9 +84,12 @@ pub fn compute_forces(
             continue;
         }
         crate::agents::others_of(&flying, id.0, &mut others);
+        super::common::contact_positions(known.contacts(id.0), k, &mut contacts);
+        attractors.clear();
+        attractors.extend_from_slice(&contacts);
         // The prior attraction field: the disc's P-weighted centroid, once its mass suffices.
-        attractors.truncate(free_targets.len());
         if let Some(threshold) = p.prior_attraction {
+            let prob = known.prob(id.0);
             let (mass, centroid) = prob.disc_mass(&kernel, uav.cell.x, uav.cell.y);
             if mass >= threshold {
                 attractors.push(centroid);
@@ -121,9 +120,7 @@ pub fn compute_forces(
 pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
-    prob: Res<ProbabilityMap>,
-    aco: Res<PheromoneMap>,
-    cov: Res<CoverageMap>,
+    known: Known,
     crescents: Option<Res<Crescents>>,
     mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
@@ -154,16 +151,18 @@ pub fn decide(
                 DecisionKind::Apf,
             ),
             CandidateSet::Options(opts) => {
+                let prob = known.prob(id.0);
+                let (aco, cov) = known.aco(id.0);
                 log_w.clear();
                 log_w.extend(
                     opts.iter()
                         .map(|&d| match (p.scoring, crescents.as_deref()) {
                             (Scoring::Crescent, Some(cr)) => {
-                                crescent_log_weight(&prob, (&aco, &cov), &p, cr, uav.cell, d, k)
+                                crescent_log_weight(prob, (aco, cov), &p, cr, uav.cell, d, k)
                             }
                             _ => {
                                 let c = scored_cell(uav.cell, d, p.lookahead, p.width, p.height);
-                                roulette_log_weight(&prob, (&aco, &cov), &p, c, k)
+                                roulette_log_weight(prob, (aco, cov), &p, c, k)
                             }
                         }),
                 );

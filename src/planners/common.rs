@@ -104,7 +104,16 @@ impl<'a> MoveContext<'a> {
     }
 }
 
-/// The positions of the detected, uncaptured targets, in target index order.
+/// Where the contacts of `contacts` (a UAV's, in id order) are expected at step `k`, into `out`.
+pub fn contact_positions(contacts: &[crate::knowledge::Contact], k: u32, out: &mut Vec<DVec2>) {
+    out.clear();
+    out.extend(contacts.iter().map(|c| c.predicted(k)));
+}
+
+/// The positions of the detected, uncaptured targets, in target index order: the ground truth
+/// behind the paper's assumption (i). The built-in planners read the contacts the swarm holds
+/// instead ([`contact_positions`], [`crate::knowledge::Known`]), which under the paper's sensor
+/// are the same.
 pub fn detected_targets<'a>(targets: impl Iterator<Item = &'a Target>) -> Vec<DVec2> {
     targets
         .filter(|t| t.detected && t.captured.is_none())

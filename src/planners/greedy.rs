@@ -11,7 +11,8 @@
 //! scoring.
 
 use super::{MoveContext, PluginPlanner};
-use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::knowledge::Known;
 use crate::maps::{Crescents, ProbabilityMap};
 use crate::metrics::Recorder;
 use crate::mission::Mission;
@@ -129,14 +130,13 @@ pub fn best_move(
 pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
-    prob: Res<ProbabilityMap>,
+    known: Known,
     crescents: Res<Crescents>,
     mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
-    mut target_order: InIdOrder<TargetId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<&Target>,
 ) {
+    let k = mission.step;
     let order = order.entities();
     let flying = flying_positions(
         order
@@ -144,12 +144,7 @@ pub fn decide(
             .filter_map(|&(_, e)| uavs.get(e).ok())
             .map(|(id, u, _)| (id, u)),
     );
-    let detected = super::common::detected_targets(
-        target_order
-            .entities()
-            .iter()
-            .filter_map(|&(_, e)| targets.get(e).ok()),
-    );
+    let mut detected = Vec::new();
     let mut moves = MoveContext::new(&p, &mission, flying);
     for &(_, e) in order {
         let Ok((id, uav, mut steer)) = uavs.get_mut(e) else {
@@ -159,7 +154,9 @@ pub fn decide(
             continue;
         }
         let candidates = moves.candidates(id.0, uav);
+        super::common::contact_positions(known.contacts(id.0), k, &mut detected);
         steer.force = moves.chase_force(uav.cell, &detected);
+        let prob = known.prob(id.0);
         let (next, kind) = match candidates {
             CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
             CandidateSet::Options(opts) if steer.force.length() > super::aco_apf::FORCE_EPS => (
@@ -167,7 +164,7 @@ pub fn decide(
                 DecisionKind::Apf,
             ),
             CandidateSet::Options(opts) => (
-                best_move(&prob, &crescents, &p, uav.cell, &opts, p.horizon),
+                best_move(prob, &crescents, &p, uav.cell, &opts, p.horizon),
                 DecisionKind::Planned,
             ),
         };

@@ -12,7 +12,8 @@
 
 use super::navigate::{Course, NavGrid, Navigator};
 use super::{MoveContext, PluginPlanner};
-use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::knowledge::Known;
 use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
@@ -211,11 +212,10 @@ pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
     mut state: ResMut<LawnmowerState>,
+    known: Known,
     mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
-    mut target_order: InIdOrder<TargetId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<&Target>,
 ) {
     let k = mission.step;
     let order = order.entities();
@@ -225,12 +225,7 @@ pub fn decide(
             .filter_map(|&(_, e)| uavs.get(e).ok())
             .map(|(id, u, _)| (id, u)),
     );
-    let detected = super::common::detected_targets(
-        target_order
-            .entities()
-            .iter()
-            .filter_map(|&(_, e)| targets.get(e).ok()),
-    );
+    let mut detected = Vec::new();
     let mut moves = MoveContext::new(&p, &mission, flying);
     let state = &mut *state;
     for &(_, e) in order {
@@ -243,6 +238,7 @@ pub fn decide(
         let i = id.0 as usize;
         let here = centre(uav.cell);
         let candidates = moves.candidates(id.0, uav);
+        super::common::contact_positions(known.contacts(id.0), k, &mut detected);
         let chasing = super::common::target_in_range(&p, uav.cell, &detected);
         steer.force = if chasing {
             moves.chase_force(uav.cell, &detected)

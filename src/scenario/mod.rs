@@ -6,6 +6,7 @@
 
 mod builtin;
 mod load;
+mod models;
 mod render;
 mod resolve;
 mod set;
@@ -18,10 +19,13 @@ pub use builtin::{
 pub use load::{
     ScenarioError, check, load_scenario, parse_scenario, parse_unchecked, parse_with_sets,
 };
+pub use models::{CommsSpec, Detection, MotionModel, Tracks};
 pub use render::{edit_distance, nearest, path_at};
 pub use resolve::{Params, ReturnPath, Switches};
 pub use set::{apply_sets, override_fields};
-pub use validate::{Problem, airport_points, locate};
+pub use validate::{
+    MAX_PER_UAV_MAP_BYTES, PER_UAV_BYTES_PER_CELL, Problem, airport_points, locate,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -63,6 +67,12 @@ pub struct Scenario {
     pub planners: PlannersSpec,
     /// Targets and obstacles: generated (section 5.1) or listed.
     pub world: WorldSource,
+    /// How the targets move: target i takes `motion[i mod len]` (default `[orbit]`, eq. 1).
+    #[serde(skip_serializing_if = "models::is_orbit_only")]
+    pub motion: Vec<MotionModel>,
+    /// How the UAVs share what they know (default: all of it, at once, at any range).
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub comms: CommsSpec,
 }
 
 impl Default for Scenario {
@@ -84,6 +94,8 @@ impl Default for Scenario {
             prior: PriorSpec::default(),
             planners: PlannersSpec::default(),
             world: WorldSource::Generated(GeneratorSpec::default()),
+            motion: vec![MotionModel::Orbit],
+            comms: CommsSpec::default(),
         }
     }
 }
@@ -185,8 +197,32 @@ pub struct SensingSpec {
     pub r_uav: f64,
     /// R_atk, capture radius, cells.
     pub r_atk: f64,
-    /// lambda_P, probability elimination coefficient of the search update.
+    /// lambda_P, probability elimination coefficient of the search update: the update is the
+    /// Bayesian update of a look that found nothing for a sensor with pd(d) = lambda_P (1 -
+    /// d^4 / R_uav^4), unless `assumed_detection` says otherwise.
     pub lambda_p: f64,
+    /// The true probability of detecting an uncaptured target within R_uav in one step.
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub detection: Detection,
+    /// Expected false alarms per flying UAV per step: spurious detections at uniformly drawn
+    /// points of the disc.
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub false_alarms: f64,
+    /// The detection model the swarm assumes in its search update (P <- (1 - pd(d)) P over the
+    /// disc) and in weighing its contacts. `None`: `quartic(lambda_p)`, the paper's update.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assumed_detection: Option<Detection>,
+    /// The false-alarm rate the swarm assumes. `None`: the true one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assumed_false_alarms: Option<f64>,
+    /// What a detection tells the swarm: `persistent` (the paper's assumption (i)) or
+    /// `last_seen` (a contact as of its last detection).
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub tracks: Tracks,
+    /// The largest target speed the swarm assumes, cells/step: how fast the place where a
+    /// contact may be grows with its age.
+    #[serde(skip_serializing_if = "models::is_default_contact_speed")]
+    pub contact_speed: f64,
 }
 
 impl Default for SensingSpec {
@@ -195,6 +231,12 @@ impl Default for SensingSpec {
             r_uav: 50.0,
             r_atk: 5.0,
             lambda_p: 0.1,
+            detection: Detection::Certain,
+            false_alarms: 0.0,
+            assumed_detection: None,
+            assumed_false_alarms: None,
+            tracks: Tracks::Persistent,
+            contact_speed: models::DEFAULT_CONTACT_SPEED,
         }
     }
 }
@@ -323,6 +365,21 @@ pub struct PriorSpec {
     pub log_space: Option<bool>,
     /// Clamp the covariance's smaller eigenvalue (true) or sigma_x, sigma_y separately (false).
     pub eigen_clamp: Option<bool>,
+    /// Standard deviation of the error of each sighting's position, cells (per axis).
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub position_noise: f64,
+    /// Standard deviation of the error of each sighting's heading, radians.
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub heading_noise: f64,
+    /// Age of the last sighting at the start of the mission, steps: the sightings are taken at
+    /// t = -age - (N_scan - 1 - j) tau_scan (0: the paper's, the last at t = 0).
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub age: f64,
+    /// Share of the targets that were never sighted: round(unsighted N_T) of them, drawn from
+    /// the world's seed. The swarm knows N_T, so its prior spreads their expected number evenly
+    /// over the map.
+    #[serde(skip_serializing_if = "models::is_default")]
+    pub unsighted: f64,
 }
 
 impl Default for PriorSpec {
@@ -335,6 +392,10 @@ impl Default for PriorSpec {
             sigma_cross: 4.0,
             log_space: None,
             eigen_clamp: None,
+            position_noise: 0.0,
+            heading_noise: 0.0,
+            age: 0.0,
+            unsighted: 0.0,
         }
     }
 }

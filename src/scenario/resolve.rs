@@ -1,6 +1,6 @@
 //! Resolving a [`Scenario`] into the flat constants the systems read, with the profile applied.
 
-use super::{Profile, Scenario, Scoring, WorldSource};
+use super::{Detection, MotionModel, Profile, Scenario, Scoring, Tracks, WorldSource};
 use bevy_ecs::prelude::Resource;
 use serde::{Deserialize, Serialize};
 
@@ -130,9 +130,48 @@ pub struct Params {
     pub clearance: f64,
     /// The resolved switches.
     pub switches: Switches,
+    /// The true probability of detection within R_uav.
+    pub detection: Detection,
+    /// True false alarms per flying UAV per step.
+    pub false_alarms: f64,
+    /// The detection model of the swarm's search update: `sensing.assumed_detection`, or
+    /// `quartic(lambda_P)`, the paper's update.
+    pub assumed_detection: Detection,
+    /// The false-alarm rate the swarm assumes.
+    pub assumed_false_alarms: f64,
+    /// What a detection tells the swarm.
+    pub tracks: Tracks,
+    /// The largest target speed the swarm assumes for its contacts, cells/step.
+    pub contact_speed: f64,
+    /// Sighting position noise (standard deviation, cells).
+    pub position_noise: f64,
+    /// Sighting heading noise (standard deviation, radians).
+    pub heading_noise: f64,
+    /// Age of the last sighting at t = 0, steps.
+    pub prior_age: f64,
+    /// Share of targets never sighted.
+    pub unsighted: f64,
+    /// Motion models, target i taking `motion[i mod len]`.
+    pub motion: Vec<MotionModel>,
+    /// Communication range (`None`: global sharing).
+    pub comm_range: Option<f64>,
+    /// Probability that one exchange is lost.
+    pub comm_loss: f64,
+    /// Steps an exchange takes.
+    pub comm_delay: u32,
 }
 
 impl Params {
+    /// Whether every UAV keeps its own maps and contacts (a communication range is set).
+    pub fn per_uav_knowledge(&self) -> bool {
+        self.comm_range.is_some()
+    }
+
+    /// The motion model of target `i`.
+    pub fn motion_of(&self, i: usize) -> MotionModel {
+        self.motion[i % self.motion.len()]
+    }
+
     /// Flatten a scenario.
     pub fn from_scenario(s: &Scenario) -> Self {
         Self {
@@ -171,6 +210,30 @@ impl Params {
             lane_spacing: s.planners.lane_spacing.unwrap_or(2.0 * s.sensing.r_uav),
             clearance: s.planners.clearance,
             switches: Switches::resolve(s),
+            detection: s.sensing.detection,
+            false_alarms: s.sensing.false_alarms,
+            assumed_detection: s
+                .sensing
+                .assumed_detection
+                .unwrap_or(Detection::Quartic(s.sensing.lambda_p)),
+            assumed_false_alarms: s
+                .sensing
+                .assumed_false_alarms
+                .unwrap_or(s.sensing.false_alarms),
+            tracks: s.sensing.tracks,
+            contact_speed: s.sensing.contact_speed,
+            position_noise: s.prior.position_noise,
+            heading_noise: s.prior.heading_noise,
+            prior_age: s.prior.age,
+            unsighted: s.prior.unsighted,
+            motion: if s.motion.is_empty() {
+                vec![MotionModel::Orbit]
+            } else {
+                s.motion.clone()
+            },
+            comm_range: s.comms.range,
+            comm_loss: s.comms.loss,
+            comm_delay: s.comms.delay,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Range and consistency checks of a parsed scenario. Each problem names its field path.
 
-use super::{Airports, Scenario, WorldSource};
+use super::{Airports, Detection, MotionModel, Scenario, WorldSource};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -9,6 +9,13 @@ pub const MAX_TARGET_SPEED: f64 = 1000.0;
 
 /// Largest map accepted, in cells (about 12 bytes per cell are needed for all maps).
 pub const MAX_CELLS: u64 = 100_000_000;
+
+/// Largest memory the per-UAV maps of limited communication may take, bytes (each UAV keeps
+/// ln P, the pheromone and its search steps: 12 bytes a cell).
+pub const MAX_PER_UAV_MAP_BYTES: u64 = 4 << 30;
+
+/// Bytes a cell of one UAV's own maps takes under limited communication.
+pub const PER_UAV_BYTES_PER_CELL: u64 = 12;
 
 /// One invalid value.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,6 +163,42 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.within("sensing.r_uav", se.r_uav, 1.0, 1000.0, "[1, 1000]");
     c.positive("sensing.r_atk", se.r_atk);
     c.within("sensing.lambda_p", se.lambda_p, 0.0, 0.999, "[0, 0.999]");
+    detection(&mut c, "sensing.detection", &se.detection, 1.0);
+    c.within(
+        "sensing.false_alarms",
+        se.false_alarms,
+        0.0,
+        100.0,
+        "[0, 100] per UAV-step",
+    );
+    if let Some(d) = &se.assumed_detection {
+        if d.is_certain() {
+            c.fail(
+                "sensing.assumed_detection",
+                "must be below 1 (constant(p) or quartic(p) with p <= 0.999): the search \
+                 update multiplies P by 1 - pd, and a certain sensor would set ln P to -inf"
+                    .into(),
+            );
+        } else {
+            detection(&mut c, "sensing.assumed_detection", d, 0.999);
+        }
+    }
+    if let Some(f) = se.assumed_false_alarms {
+        c.within(
+            "sensing.assumed_false_alarms",
+            f,
+            0.0,
+            100.0,
+            "[0, 100] per UAV-step",
+        );
+    }
+    c.within(
+        "sensing.contact_speed",
+        se.contact_speed,
+        f64::MIN_POSITIVE,
+        MAX_TARGET_SPEED,
+        "(0, 1000] cells/step",
+    );
     let p = &s.pheromone;
     c.positive("pheromone.min", p.min);
     if c.finite("pheromone.max", p.max) && p.max <= p.min {
@@ -197,6 +240,24 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.within("prior.rho_mag", pr.rho_mag, 0.0, 0.99, "[0, 0.99]");
     c.positive("prior.sigma_min", pr.sigma_min);
     c.positive("prior.sigma_cross", pr.sigma_cross);
+    c.within(
+        "prior.position_noise",
+        pr.position_noise,
+        0.0,
+        1e5,
+        "[0, 1e5] cells",
+    );
+    c.within(
+        "prior.heading_noise",
+        pr.heading_noise,
+        0.0,
+        10.0,
+        "[0, 10] radians",
+    );
+    c.within("prior.age", pr.age, 0.0, 1e6, "[0, 1e6] steps");
+    c.within("prior.unsighted", pr.unsighted, 0.0, 1.0, "[0, 1]");
+    motion(&mut c, &s.motion);
+    comms(&mut c, s);
     let airports = airport_points(s);
     if airports.is_empty() {
         c.fail("airports", "must list at least one airport".into());
@@ -281,6 +342,114 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
         }
     }
     c.0
+}
+
+/// A detection model's probability: in (0, `max`].
+fn detection(c: &mut Checker, path: &str, d: &Detection, max: f64) {
+    match *d {
+        Detection::Certain => {}
+        Detection::Constant(p) | Detection::Quartic(p) => {
+            if c.finite(path, p) && !(p > 0.0 && p <= max) {
+                c.fail(
+                    path,
+                    format!("the probability of detection must be in (0, {max}], got {p}"),
+                );
+            }
+        }
+    }
+}
+
+/// The motion models.
+fn motion(c: &mut Checker, models: &[MotionModel]) {
+    if models.is_empty() {
+        c.fail(
+            "motion",
+            "must list at least one motion model (orbit, random_waypoint(..), drift(..), \
+             evasive(..))"
+                .into(),
+        );
+    }
+    for (i, m) in models.iter().enumerate() {
+        let path = format!("motion[{i}]");
+        match *m {
+            MotionModel::Orbit => {}
+            MotionModel::RandomWaypoint { region, .. } => c.within(
+                &format!("{path}.region"),
+                region,
+                1.0,
+                1e5,
+                "[1, 1e5] cells",
+            ),
+            MotionModel::Drift { speed, noise } => {
+                if c.finite(&format!("{path}.speed"), speed.0)
+                    && c.finite(&format!("{path}.speed"), speed.1)
+                    && !(0.0 <= speed.0 && speed.0 <= speed.1 && speed.1 <= MAX_TARGET_SPEED)
+                {
+                    c.fail(
+                        &format!("{path}.speed"),
+                        format!(
+                            "must be (low, high) with 0 <= low <= high <= {MAX_TARGET_SPEED}, \
+                             got {speed:?}"
+                        ),
+                    );
+                }
+                c.within(
+                    &format!("{path}.noise"),
+                    noise,
+                    0.0,
+                    100.0,
+                    "[0, 100] cells",
+                );
+            }
+            MotionModel::Evasive { radius, speed } => {
+                c.positive(&format!("{path}.radius"), radius);
+                c.within(
+                    &format!("{path}.speed"),
+                    speed,
+                    f64::MIN_POSITIVE,
+                    MAX_TARGET_SPEED,
+                    "(0, 1000] cells/step",
+                );
+            }
+        }
+    }
+}
+
+/// Communication: a positive range, a loss probability, a delay; and per-UAV maps that fit.
+fn comms(c: &mut Checker, s: &Scenario) {
+    let cm = &s.comms;
+    c.within("comms.loss", cm.loss, 0.0, 1.0, "[0, 1]");
+    c.count("comms.delay", cm.delay.into(), 0, 10_000);
+    match cm.range {
+        None => {
+            if cm.loss > 0.0 || cm.delay > 0 {
+                c.fail(
+                    "comms.range",
+                    "comms.loss and comms.delay need a range: without one the swarm shares \
+                     everything at once (the paper's)"
+                        .into(),
+                );
+            }
+        }
+        Some(r) => {
+            c.positive("comms.range", r);
+            let cells = u64::from(s.map.width) * u64::from(s.map.height);
+            let bytes = cells * u64::from(s.uavs.count) * PER_UAV_BYTES_PER_CELL;
+            if bytes > MAX_PER_UAV_MAP_BYTES {
+                c.fail(
+                    "comms.range",
+                    format!(
+                        "with a range every UAV keeps its own maps ({PER_UAV_BYTES_PER_CELL} \
+                         bytes a cell): {} UAVs x {cells} cells need {:.1} GB, more than the \
+                         {} GB allowed; use fewer UAVs or a smaller map",
+                        s.uavs.count,
+                        bytes as f64 / 1e9,
+                        MAX_PER_UAV_MAP_BYTES >> 30
+                    ),
+                );
+            }
+        }
+    }
 }
 
 /// The airports of a scenario as points (corners resolved against the map).

@@ -2,6 +2,7 @@
 //! systems (forces and decision) are in [`crate::planners`].
 
 pub mod capture;
+pub mod comms;
 pub mod metrics;
 pub mod mission_state;
 pub mod movement;

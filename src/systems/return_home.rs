@@ -4,7 +4,8 @@
 //! force, eq. (13). It runs after the planner, for every planner, unless the planner takes the
 //! Returning UAVs itself ([`ReturnHandling::Planner`]).
 
-use crate::agents::{Steering, Target, TargetId, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::knowledge::Known;
 use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planners::{MoveContext, ReturnHandling};
@@ -85,10 +86,9 @@ pub fn steer_home(
     p: Res<Params>,
     handling: Res<ReturnHandling>,
     mut rec: ResMut<Recorder>,
+    known: Known,
     mut uav_order: InIdOrder<UavId>,
-    mut target_order: InIdOrder<TargetId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-    targets: Query<&Target, With<TargetId>>,
 ) {
     if *handling != ReturnHandling::BuiltIn {
         return;
@@ -106,13 +106,9 @@ pub fn steer_home(
     }) {
         return;
     }
-    let free_targets: Vec<DVec2> = target_order
-        .entities()
-        .iter()
-        .filter_map(|&(_, e)| targets.get(e).ok())
-        .filter(|t| t.captured.is_none())
-        .map(|t| t.pos)
-        .collect();
+    // The contacts each UAV knows of attract it (within R_uav): under the paper's sensor every
+    // uncaptured target within R_uav of a flying UAV is one.
+    let mut contacts: Vec<DVec2> = Vec::new();
     let mut moves = MoveContext::new(&p, &mission, flying);
     for &(_, e) in order {
         let Ok((id, uav, mut steer)) = uavs.get_mut(e) else {
@@ -121,15 +117,9 @@ pub fn steer_home(
         if uav.mode != UavMode::Returning {
             continue;
         }
-        let (next, kind) = return_move(
-            &mission,
-            &p,
-            &mut moves,
-            id.0,
-            uav,
-            &mut steer,
-            &free_targets,
-        );
+        let known_here = known.contacts(id.0);
+        crate::planners::common::contact_positions(known_here, mission.step, &mut contacts);
+        let (next, kind) = return_move(&mission, &p, &mut moves, id.0, uav, &mut steer, &contacts);
         rec.decision(kind);
         steer.next = Some(next);
         steer.kind = kind;

@@ -2,9 +2,12 @@
 //! ECS components.
 
 mod generate;
+pub mod motion;
 mod orbit;
+pub mod sightings;
 
 pub use generate::{GenerateError, build_world};
+pub use motion::{Motion, MotionArea};
 pub use orbit::Orbit;
 
 use bevy_ecs::prelude::Component;

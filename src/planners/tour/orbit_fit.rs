@@ -20,10 +20,10 @@ pub struct FittedOrbit {
     pub residual: f64,
 }
 
-/// Fit eq. (1) to sightings taken `tau` steps apart, the last at t = 0 (MODEL.md section 4).
-/// `None` with fewer than two sightings, or when they do not determine an ellipse (collinear
-/// velocities, a non-positive u v).
-pub fn fit(sightings: &[Observation], tau: f64) -> Option<FittedOrbit> {
+/// Fit eq. (1) to sightings, each at its time `t` (MODEL.md section 4). `None` with fewer than
+/// two sightings, or when they do not determine an ellipse (collinear velocities, a
+/// non-positive u v).
+pub fn fit(sightings: &[Observation]) -> Option<FittedOrbit> {
     let n = sightings.len();
     if n < 2 {
         return None;
@@ -68,8 +68,8 @@ pub fn fit(sightings: &[Observation], tau: f64) -> Option<FittedOrbit> {
     }
     // The phase at t = 0 from every sighting's angle, averaged on the circle.
     let mut s = DVec2::ZERO;
-    for (j, o) in sightings.iter().enumerate() {
-        let t = -((n - 1 - j) as f64) * tau;
+    for o in sightings {
+        let t = o.t;
         let d = o.pos - centre;
         let a = libm::atan2(d.y / ry, d.x / rx) - w * t;
         s += DVec2::new(libm::cos(a), libm::sin(a));
@@ -83,15 +83,48 @@ pub fn fit(sightings: &[Observation], tau: f64) -> Option<FittedOrbit> {
     };
     let residual = (sightings
         .iter()
-        .enumerate()
-        .map(|(j, o)| {
-            let t = -((n - 1 - j) as f64) * tau;
-            orbit.position(t).distance_squared(o.pos)
-        })
+        .map(|o| orbit.position(o.t).distance_squared(o.pos))
         .sum::<f64>()
         / n as f64)
         .sqrt();
     Some(FittedOrbit { orbit, residual })
+}
+
+/// Straight-line motion fitted to sightings: position = `pos` + `vel` t.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearFit {
+    /// Position at t = 0.
+    pub pos: DVec2,
+    /// Velocity, cells/step.
+    pub vel: DVec2,
+    /// RMS distance between the sightings and the line's positions at their times, cells.
+    pub residual: f64,
+}
+
+/// Least squares of the sightings' positions against their times (a drifting target). `None`
+/// with fewer than two sightings or all at one time.
+pub fn fit_linear(sightings: &[Observation]) -> Option<LinearFit> {
+    let n = sightings.len();
+    if n < 2 {
+        return None;
+    }
+    let m = n as f64;
+    let mt = sightings.iter().map(|o| o.t).sum::<f64>() / m;
+    let mp = sightings.iter().map(|o| o.pos).sum::<DVec2>() / m;
+    let stt: f64 = sightings.iter().map(|o| (o.t - mt) * (o.t - mt)).sum();
+    if stt <= 1e-9 {
+        return None;
+    }
+    let stp: DVec2 = sightings.iter().map(|o| (o.pos - mp) * (o.t - mt)).sum();
+    let vel = stp / stt;
+    let pos = mp - vel * mt;
+    let residual = (sightings
+        .iter()
+        .map(|o| (pos + vel * o.t).distance_squared(o.pos))
+        .sum::<f64>()
+        / m)
+        .sqrt();
+    Some(LinearFit { pos, vel, residual })
 }
 
 #[cfg(test)]
@@ -107,6 +140,7 @@ mod tests {
                     pos: o.position(t),
                     speed: v.length(),
                     heading: libm::atan2(v.y, v.x),
+                    t,
                 }
             })
             .collect()
@@ -120,7 +154,7 @@ mod tests {
             (true, 35.0, 35.0, 3.1),
         ] {
             let o = Orbit::with_speed(DVec2::new(300.0, 620.0), rx, ry, 0.55, phase, clockwise);
-            let f = fit(&sight(&o, 4, 120.0), 120.0).expect("four sightings determine the orbit");
+            let f = fit(&sight(&o, 4, 120.0)).expect("four sightings determine the orbit");
             assert!(f.residual < 1e-6, "residual {}", f.residual);
             assert!(f.orbit.centre.distance(o.centre) < 1e-6);
             assert!((f.orbit.rx - rx).abs() < 1e-6 && (f.orbit.ry - ry).abs() < 1e-6);
@@ -138,9 +172,28 @@ mod tests {
     #[test]
     fn one_sighting_or_parallel_velocities_do_not_fit() {
         let o = Orbit::with_speed(DVec2::new(100.0, 100.0), 30.0, 30.0, 0.5, 0.0, false);
-        assert!(fit(&sight(&o, 1, 120.0), 120.0).is_none());
+        assert!(fit(&sight(&o, 1, 120.0)).is_none());
         // Two sightings a full period apart: the same point twice.
         let period = std::f64::consts::TAU / o.omega.abs();
-        assert!(fit(&sight(&o, 2, period), period).is_none());
+        assert!(fit(&sight(&o, 2, period)).is_none());
+    }
+
+    #[test]
+    fn a_straight_drift_is_fitted_by_the_line_better_than_by_an_orbit() {
+        let (p0, v) = (DVec2::new(300.0, 200.0), DVec2::new(0.12, -0.05));
+        let obs: Vec<Observation> = (0..4)
+            .map(|j| {
+                let t = -f64::from(3 - j) * 120.0 - 50.0;
+                Observation {
+                    pos: p0 + v * t,
+                    speed: v.length(),
+                    heading: libm::atan2(v.y, v.x),
+                    t,
+                }
+            })
+            .collect();
+        let l = fit_linear(&obs).unwrap();
+        assert!(l.residual < 1e-9 && (l.pos - p0).length() < 1e-9 && (l.vel - v).length() < 1e-12);
+        assert!(fit(&obs).is_none_or(|f| f.residual > l.residual));
     }
 }
