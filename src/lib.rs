@@ -10,6 +10,7 @@
 //! and so do the modules.
 
 pub mod agents;
+pub mod bench;
 pub mod experiment;
 pub mod knowledge;
 pub mod maps;

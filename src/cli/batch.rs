@@ -91,14 +91,14 @@ pub struct MergeArgs {
     pub shards: Vec<PathBuf>,
 }
 
-struct Bar {
+pub(super) struct Bar {
     bar: Option<ProgressBar>,
     total: u64,
     state: Mutex<(u64, f64, f64, Instant)>,
 }
 
 impl Bar {
-    fn new(total: u64) -> Self {
+    pub(super) fn new(total: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(total);
             b.set_style(
@@ -115,7 +115,7 @@ impl Bar {
             state: Mutex::new((0, 0.0, 0.0, Instant::now())),
         }
     }
-    fn finish(&self) {
+    pub(super) fn finish(&self) {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
@@ -155,7 +155,11 @@ impl Progress for Bar {
 
 /// The methods of `--methods`: each `prior` (flown by the scenario's planner, `--planner`) or
 /// `prior+planner`, duplicates dropped; the baseline must name a method the same way.
-fn methods(names: &[String], baseline: &str, planner: &str) -> Result<Vec<Method>, Failure> {
+pub(super) fn methods(
+    names: &[String],
+    baseline: &str,
+    planner: &str,
+) -> Result<Vec<Method>, Failure> {
     let mut out: Vec<Method> = Vec::new();
     for n in names {
         let m = Method::parse(n, planner).map_err(|e| Failure::Input(format!("--methods: {e}")))?;
@@ -188,7 +192,7 @@ pub fn check_runnable(m: &Method, what: &str) -> Result<(), Failure> {
     Ok(())
 }
 
-fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
+pub(super) fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
     if let Some(s) = arg {
         return Shard::parse(s)
             .map(Some)

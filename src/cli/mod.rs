@@ -1,6 +1,7 @@
 //! Command-line parsing and the commands.
 
 mod batch;
+mod bench;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,9 @@ enum Command {
     Batch(batch::BatchArgs),
     /// Run the batch for every combination of --vary values; writes sweep.csv.
     Sweep(batch::SweepArgs),
+    /// Run the benchmark suite (docs/BENCHMARK.md): every suite scenario, every built-in
+    /// planner, 5 seeds of 30 worlds; writes one batch per scenario and seed and the table.
+    Bench(bench::BenchArgs),
     /// Merge the directories of `batch --shard` runs into one batch.
     Merge(batch::MergeArgs),
     /// Draw the figures and the self-contained report.html of a run or batch directory.
@@ -96,6 +100,7 @@ pub fn main() -> i32 {
         Some(Command::Batch(a)) => batch::batch(a),
         Some(Command::Sweep(a)) => batch::sweep(a),
         Some(Command::Merge(a)) => batch::merge(a),
+        Some(Command::Bench(a)) => bench::bench(a),
         None => batch::paper(),
     };
     match result {

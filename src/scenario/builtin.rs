@@ -28,7 +28,23 @@ macro_rules! builtin {
 }
 
 /// Every file under `scenarios/`, in the order `builtin_names` lists them.
-pub const BUILTIN: &[BuiltinScenario] = builtin!["paper", "small", "swarm8", "large", "swarm64"];
+pub const BUILTIN: &[BuiltinScenario] = builtin![
+    "paper",
+    "small",
+    "swarm8",
+    "large",
+    "swarm64",
+    "bench/pd50",
+    "bench/stale",
+    "bench/noprior",
+    "bench/drift",
+    "bench/evasive",
+    "bench/comm100",
+    "bench/short",
+    "bench/crowd",
+    "bench/narrow",
+    "bench/combined",
+];
 
 /// The names of the embedded scenarios, in the order of [`BUILTIN`].
 pub fn builtin_names() -> impl Iterator<Item = &'static str> {

@@ -68,10 +68,8 @@ pub struct Scenario {
     /// Targets and obstacles: generated (section 5.1) or listed.
     pub world: WorldSource,
     /// How the targets move: target i takes `motion[i mod len]` (default `[orbit]`, eq. 1).
-    #[serde(skip_serializing_if = "models::is_orbit_only")]
     pub motion: Vec<MotionModel>,
     /// How the UAVs share what they know (default: all of it, at once, at any range).
-    #[serde(skip_serializing_if = "models::is_default")]
     pub comms: CommsSpec,
 }
 
@@ -202,26 +200,20 @@ pub struct SensingSpec {
     /// d^4 / R_uav^4), unless `assumed_detection` says otherwise.
     pub lambda_p: f64,
     /// The true probability of detecting an uncaptured target within R_uav in one step.
-    #[serde(skip_serializing_if = "models::is_default")]
     pub detection: Detection,
     /// Expected false alarms per flying UAV per step: spurious detections at uniformly drawn
     /// points of the disc.
-    #[serde(skip_serializing_if = "models::is_default")]
     pub false_alarms: f64,
     /// The detection model the swarm assumes in its search update (P <- (1 - pd(d)) P over the
     /// disc) and in weighing its contacts. `None`: `quartic(lambda_p)`, the paper's update.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub assumed_detection: Option<Detection>,
     /// The false-alarm rate the swarm assumes. `None`: the true one.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub assumed_false_alarms: Option<f64>,
     /// What a detection tells the swarm: `persistent` (the paper's assumption (i)) or
     /// `last_seen` (a contact as of its last detection).
-    #[serde(skip_serializing_if = "models::is_default")]
     pub tracks: Tracks,
     /// The largest target speed the swarm assumes, cells/step: how fast the place where a
     /// contact may be grows with its age.
-    #[serde(skip_serializing_if = "models::is_default_contact_speed")]
     pub contact_speed: f64,
 }
 
@@ -366,19 +358,15 @@ pub struct PriorSpec {
     /// Clamp the covariance's smaller eigenvalue (true) or sigma_x, sigma_y separately (false).
     pub eigen_clamp: Option<bool>,
     /// Standard deviation of the error of each sighting's position, cells (per axis).
-    #[serde(skip_serializing_if = "models::is_default")]
     pub position_noise: f64,
     /// Standard deviation of the error of each sighting's heading, radians.
-    #[serde(skip_serializing_if = "models::is_default")]
     pub heading_noise: f64,
     /// Age of the last sighting at the start of the mission, steps: the sightings are taken at
     /// t = -age - (N_scan - 1 - j) tau_scan (0: the paper's, the last at t = 0).
-    #[serde(skip_serializing_if = "models::is_default")]
     pub age: f64,
     /// Share of the targets that were never sighted: round(unsighted N_T) of them, drawn from
     /// the world's seed. The swarm knows N_T, so its prior spreads their expected number evenly
     /// over the map.
-    #[serde(skip_serializing_if = "models::is_default")]
     pub unsighted: f64,
 }
 

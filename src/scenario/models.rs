@@ -138,18 +138,5 @@ impl CommsSpec {
     }
 }
 
-/// Helper for `skip_serializing_if`: the field is at its default.
-pub(crate) fn is_default<T: Default + PartialEq>(v: &T) -> bool {
-    *v == T::default()
-}
-
 /// `sensing.contact_speed`'s default: the paper's fastest target (Table 2's V_T range).
 pub const DEFAULT_CONTACT_SPEED: f64 = 0.7;
-
-pub(crate) fn is_default_contact_speed(v: &f64) -> bool {
-    *v == DEFAULT_CONTACT_SPEED
-}
-
-pub(crate) fn is_orbit_only(v: &[MotionModel]) -> bool {
-    v == [MotionModel::Orbit]
-}

@@ -8,7 +8,8 @@ use std::path::Path;
 ///
 /// `PATH` is the dotted field path (`uavs.count`, `world.targets`: the variant of an enum such as
 /// `world: generated(..)` is stepped through). `VALUE` is JSON or RON-like (`8`, `0.3`, `true`,
-/// `(20, 50)`, `tpm`, `literal`).
+/// `(20, 50)`, `tpm`, `literal`, a newtype variant `constant(0.5)`; a variant with fields in
+/// JSON, `{"drift": {"speed": [0.1, 0.2], "noise": 0.3}}`).
 pub fn apply_sets(
     scenario: Scenario,
     sets: &[String],
@@ -83,6 +84,15 @@ fn parse_value(raw: &str) -> Value {
     let bracketed = raw.replace('(', "[").replace(')', "]");
     if let Ok(v) = serde_json::from_str(&bracketed) {
         return v;
+    }
+    // A RON newtype variant, `constant(0.5)`: {"constant": 0.5}.
+    if let Some((name, rest)) = raw.split_once('(')
+        && let Some(inner) = rest.strip_suffix(')')
+        && !name.is_empty()
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !inner.contains(':')
+    {
+        return serde_json::json!({ name: parse_value(inner.trim()) });
     }
     match raw {
         "None" | "none" => Value::Null,
