@@ -10,8 +10,10 @@
 //! and so do the modules.
 
 pub mod agents;
+pub mod bench;
 pub mod driver;
 pub mod experiment;
+pub mod knowledge;
 pub mod maps;
 pub mod methods;
 pub mod metrics;

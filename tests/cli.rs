@@ -357,8 +357,10 @@ fn every_embedded_scenario_validates_from_an_empty_directory() {
         let o = bin_in(tmp.path(), &["validate", name]);
         assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
         let out = String::from_utf8_lossy(&o.stdout);
+        // The scenario's own name is its file's, without the folder.
+        let own = name.rsplit('/').next().unwrap();
         assert!(
-            out.starts_with(&format!("{name}: valid scenario \"{name}\"")),
+            out.starts_with(&format!("{name}: valid scenario \"{own}\"")),
             "{out}"
         );
     }

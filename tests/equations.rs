@@ -165,6 +165,7 @@ fn mtpm_covariance_at_45_degrees_and_at_0() {
         pos: DVec2::new(50.0, 50.0),
         speed: 0.5,
         heading: FRAC_PI_4,
+        t: 0.0,
     };
     let c = swarmsearch::methods::Mtpm.covariance(&obs, &p);
     assert_close!(c.xx, 200.0, 1e-9);
@@ -196,6 +197,7 @@ fn tpm_covariance_is_isotropic_delta_over_3_sqrt2() {
         pos: DVec2::new(10.0, 20.0),
         speed: 0.5,
         heading: 1.0,
+        t: 0.0,
     };
     let c = Tpm.covariance(&obs, &p);
     assert_close!(c.xx, 200.0, 1e-9);
@@ -227,6 +229,7 @@ fn mtpm_axis_along_and_cross() {
         pos: DVec2::ZERO,
         speed: 0.5,
         heading: 0.0,
+        t: 0.0,
     };
     let c = MtpmAxis.covariance(&obs, &p);
     assert_close!(c.xx, 400.0, 1e-9);

@@ -20,8 +20,9 @@ use swarmsearch::scenario::Override;
 /// Arguments of `batch` (and, filled in from theirs, of `sweep` and the default command).
 #[derive(Args, Debug, Clone)]
 pub struct BatchArgs {
-    /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8, large,
-    /// swarm64).
+    /// Scenario file (RON), or the name of an embedded one: paper, small, swarm8, large, swarm64,
+    /// or the benchmark suite's bench/pd50, bench/stale, bench/noprior, bench/drift, bench/evasive,
+    /// bench/comm100, bench/short, bench/crowd, bench/narrow, bench/combined.
     pub scenario: PathBuf,
     /// Number of worlds.
     #[arg(long, default_value_t = 30)]
@@ -151,7 +152,7 @@ pub struct MergeArgs {
 }
 
 /// The batch's progress: runs done, and each method's running means.
-struct Bar {
+pub(super) struct Bar {
     bar: Option<ProgressBar>,
     total: u64,
     state: Mutex<BarState>,
@@ -184,7 +185,7 @@ impl BarState {
 }
 
 impl Bar {
-    fn new(total: u64, methods: &[String]) -> Self {
+    pub(super) fn new(total: u64, methods: &[String]) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(total);
             b.set_style(
@@ -205,7 +206,7 @@ impl Bar {
             }),
         }
     }
-    fn finish(&self) {
+    pub(super) fn finish(&self) {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
@@ -250,7 +251,11 @@ impl Progress for Bar {
 
 /// The methods of `--methods`: each `prior` (flown by the scenario's planner, `--planner`) or
 /// `prior+planner`, duplicates dropped; the baseline must name a method the same way.
-fn methods(names: &[String], baseline: &str, planner: &str) -> Result<Vec<Method>, Failure> {
+pub(super) fn methods(
+    names: &[String],
+    baseline: &str,
+    planner: &str,
+) -> Result<Vec<Method>, Failure> {
     let mut out: Vec<Method> = Vec::new();
     for n in names {
         let m = Method::parse(n, planner).map_err(|e| Failure::Input(format!("--methods: {e}")))?;
@@ -303,7 +308,7 @@ fn baseline(given: Option<&str>, methods: &[String], planner: &str) -> Result<St
     }
 }
 
-fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
+pub(super) fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
     if let Some(s) = arg {
         return Shard::parse(s)
             .map(Some)

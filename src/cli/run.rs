@@ -15,8 +15,9 @@ use swarmsearch::scenario::Override;
 /// Arguments of `run`.
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8, large,
-    /// swarm64).
+    /// Scenario file (RON), or the name of an embedded one: paper, small, swarm8, large, swarm64,
+    /// or the benchmark suite's bench/pd50, bench/stale, bench/noprior, bench/drift, bench/evasive,
+    /// bench/comm100, bench/short, bench/crowd, bench/narrow, bench/combined.
     scenario: PathBuf,
     /// The prior: mtpm, tpm, mtpm_axis or uniform (default: the scenario's).
     #[arg(long)]

@@ -28,7 +28,23 @@ macro_rules! builtin {
 }
 
 /// Every file under `scenarios/`, in the order `builtin_names` lists them.
-pub const BUILTIN: &[BuiltinScenario] = builtin!["paper", "small", "swarm8", "large", "swarm64"];
+pub const BUILTIN: &[BuiltinScenario] = builtin![
+    "paper",
+    "small",
+    "swarm8",
+    "large",
+    "swarm64",
+    "bench/pd50",
+    "bench/stale",
+    "bench/noprior",
+    "bench/drift",
+    "bench/evasive",
+    "bench/comm100",
+    "bench/short",
+    "bench/crowd",
+    "bench/narrow",
+    "bench/combined",
+];
 
 /// The names of the embedded scenarios, in the order of [`BUILTIN`].
 pub fn builtin_names() -> impl Iterator<Item = &'static str> {
@@ -149,9 +165,10 @@ mod tests {
     fn every_builtin_parses_and_validates_under_its_name() {
         for name in builtin_names() {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let stem = name.rsplit('/').next().expect("non-empty");
             assert_eq!(
-                s.name, name,
-                "the file's `name` field should be its file name"
+                s.name, stem,
+                "the file's `name` field should be its file name (without folder and .ron)"
             );
         }
     }
