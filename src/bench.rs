@@ -198,6 +198,9 @@ pub fn read_rows(out: &Path) -> Result<Vec<SuiteRow>, TableError> {
     Ok(rows)
 }
 
+/// One world's score of a method: (share of targets captured, captured, coverage).
+type WorldScore = (f64, f64, f64);
+
 /// The leaderboard of `rows`: per scenario and method the mean captured share with its 95% CI,
 /// ranked; and the paired test of the two best on the worlds both flew.
 pub fn leaderboard(rows: &[SuiteRow]) -> Leaderboard {
@@ -211,8 +214,8 @@ pub fn leaderboard(rows: &[SuiteRow]) -> Leaderboard {
     };
     for scenario in SCENARIOS {
         let name = scenario.trim_start_matches("bench/");
-        // (seed, world) -> share, per method.
-        let mut per: BTreeMap<String, BTreeMap<(u64, u32), (f64, f64, f64)>> = BTreeMap::new();
+        // (seed, world) -> (share, captured, coverage), per method.
+        let mut per: BTreeMap<String, BTreeMap<(u64, u32), WorldScore>> = BTreeMap::new();
         for r in rows.iter().filter(|r| r.scenario == name) {
             let share = if r.row.targets == 0 {
                 0.0

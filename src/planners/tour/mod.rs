@@ -782,6 +782,11 @@ fn update_plan(
     replan || routed_gone
 }
 
+/// The cost of flying between two points (around the obstacles).
+type Detour<'a> = &'a dyn Fn(DVec2, DVec2) -> f64;
+/// The cost of flying home from a point.
+type HomeCost<'a> = &'a dyn Fn(DVec2) -> f64;
+
 /// Route the fliers through the open goals.
 fn solve(
     plan: &mut HolderPlan,
@@ -790,7 +795,7 @@ fn solve(
     tracked: &[Tracked],
     fliers: &[Flier],
     p: &Params,
-    (detour, home_cost): (&dyn Fn(DVec2, DVec2) -> f64, &dyn Fn(DVec2) -> f64),
+    (detour, home_cost): (Detour<'_>, HomeCost<'_>),
 ) {
     // The targets to route: uncaptured, not given up, and known from a sighting or a detection;
     // then the contacts no prediction explains.
@@ -859,13 +864,14 @@ fn look_again(
     k: u32,
 ) {
     match plan.routes[i].first().copied() {
-        Some(Goal::Target(j)) if picture.seen[j].is_none() => {
-            if predictions[j].at(f64::from(k)).distance(here) <= p.r_uav / 2.0 {
-                plan.near[j] += 1;
-                if plan.near[j] >= looks {
-                    plan.given_up[j] = true;
-                    plan.near[j] = 0;
-                }
+        Some(Goal::Target(j))
+            if picture.seen[j].is_none()
+                && predictions[j].at(f64::from(k)).distance(here) <= p.r_uav / 2.0 =>
+        {
+            plan.near[j] += 1;
+            if plan.near[j] >= looks {
+                plan.given_up[j] = true;
+                plan.near[j] = 0;
             }
         }
         Some(Goal::Contact(id)) => {
