@@ -284,6 +284,31 @@ fn planners(c: &mut Criterion) {
     g.finish();
 }
 
+/// The benchmark suite's cost of limited communication: the same world and sensor (`bench/pd50`,
+/// global sharing) against `bench/comm100` (every UAV keeps and merges its own maps), per
+/// planner.
+fn suite(c: &mut Criterion) {
+    let mut g = c.benchmark_group("suite");
+    g.measurement_time(Duration::from_secs(10)).sample_size(10);
+    for name in ["bench/pd50", "bench/comm100"] {
+        let s = Scenario::builtin(name).expect("an embedded scenario");
+        for spec in ["mtpm", "mtpm+tour"] {
+            let method = Method::parse(spec, "aco_apf").expect("a built-in method");
+            g.bench_function(format!("{name} mission {spec} end to end"), |bch| {
+                bch.iter(|| {
+                    let w = PreparedWorld::new(&s, 101).expect("world");
+                    black_box(
+                        run_mission(&w, &method, Recording::NOTHING)
+                            .summary
+                            .captured,
+                    )
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 fn scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("scaling");
     g.measurement_time(Duration::from_secs(10)).sample_size(10);
@@ -386,5 +411,5 @@ fn airborne(prepared: &std::sync::Arc<PreparedWorld>) -> bevy_app::App {
     app
 }
 
-criterion_group!(benches, parts, missions, planners, scaling);
+criterion_group!(benches, parts, missions, planners, suite, scaling);
 criterion_main!(benches);

@@ -8,6 +8,7 @@
 //! from every `runs.csv` under the suite's directory, so the shards of a cluster run give the same
 //! table as one machine.
 
+use crate::experiment::aggregate::format_p;
 use crate::experiment::batch::RunRow;
 use crate::experiment::stats::{describe, paired};
 use serde::{Deserialize, Serialize};
@@ -243,8 +244,9 @@ pub fn leaderboard(rows: &[SuiteRow]) -> Leaderboard {
                     method: m.clone(),
                     worlds: worlds.len(),
                     captured_share: d.mean,
-                    captured_ci_low: d.ci95.0,
-                    captured_ci_high: d.ci95.1,
+                    // A share's interval clipped to [0, 1], as the batch's are.
+                    captured_ci_low: d.ci95.0.clamp(0.0, 1.0),
+                    captured_ci_high: d.ci95.1.clamp(0.0, 1.0),
                     captured: mean(1),
                     coverage: mean(2),
                     rank: 0,
@@ -345,13 +347,13 @@ impl Leaderboard {
                 Some(t) => {
                     let _ = writeln!(
                         s,
-                        " {} - {}: {:+.1} [{:+.1}, {:+.1}] pts, p = {} |",
+                        " {} - {}: {:+.1} [{:+.1}, {:+.1}] pts, p {} |",
                         t.first,
                         t.second,
                         100.0 * t.diff,
                         100.0 * t.diff_ci95[0],
                         100.0 * t.diff_ci95[1],
-                        format_p(t.p_value)
+                        p_text(t.p_value)
                     );
                 }
                 None => {
@@ -368,12 +370,13 @@ impl Leaderboard {
     }
 }
 
-/// A p-value as a person reads it.
-fn format_p(p: f64) -> String {
-    if p < 1e-4 {
-        format!("{p:.1e}")
+/// `= 0.012` or `< 0.001`.
+fn p_text(p: f64) -> String {
+    let f = format_p(p);
+    if f.starts_with('<') {
+        f
     } else {
-        format!("{p:.4}")
+        format!("= {f}")
     }
 }
 

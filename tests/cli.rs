@@ -474,6 +474,47 @@ fn planners_run_from_the_command_line() {
     let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
     assert!(summary.contains("\"method\": \"mtpm+tour\""), "{summary}");
     assert!(summary.contains("\"planner\": \"tour\""), "{summary}");
+    // A row of runs.csv replays with its method and world_seed, `prior+planner` as it is written.
+    let row: Vec<&str> = rows
+        .lines()
+        .find(|l| l.starts_with("1,uniform+lawnmower,"))
+        .expect("world 1 of uniform+lawnmower")
+        .split(',')
+        .collect();
+    let replay = tmp.path().join("replay");
+    let o = bin(&[
+        "run",
+        "small",
+        "--method",
+        "uniform+lawnmower",
+        "--seed",
+        row[2],
+        "--no-report",
+        "--out",
+        replay.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(replay.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["method"], "uniform+lawnmower");
+    assert_eq!(s["steps"].to_string(), row[3], "steps");
+    assert_eq!(s["captured"].to_string(), row[6], "captured");
+    // Naming the planner twice, differently, is an error.
+    let o = bin(&[
+        "run",
+        "small",
+        "--method",
+        "uniform+lawnmower",
+        "--planner",
+        "tour",
+        "--no-report",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--method uniform+lawnmower") && e.contains("--planner"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -1362,3 +1362,18 @@ fn without_return_rule_uavs_are_lost_and_stay_put() {
         );
     }
 }
+
+#[test]
+fn candidate_set_uav_trap_falls_back_to_the_move_farthest_from_the_other_uav() {
+    // No obstacle; another UAV at (52.5, 48.5). From (50, 50) heading +x the moves (1,1),
+    // (1,0), (1,-1) end at (51.5, 51.5), (51.5, 50.5), (51.5, 49.5): distances sqrt(1 + 9) =
+    // 3.16, sqrt(1 + 4) = 2.24, sqrt(1 + 1) = 1.41 from it, all < R_safe = 4. The fallback takes
+    // the farthest, (1,1), where clearance alone (infinite for all) would take the smallest
+    // turn, (1,0).
+    let others = [DVec2::new(52.5, 48.5)];
+    let c = constraints(&[], &others, true);
+    assert_eq!(
+        candidate_set(IVec2::new(50, 50), 0.0, &c),
+        CandidateSet::Fallback(IVec2::new(1, 1))
+    );
+}

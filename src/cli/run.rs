@@ -19,7 +19,9 @@ pub struct RunArgs {
     /// or the benchmark suite's bench/pd50, bench/stale, bench/noprior, bench/drift, bench/evasive,
     /// bench/comm100, bench/short, bench/crowd, bench/narrow, bench/combined.
     scenario: PathBuf,
-    /// The prior: mtpm, tpm, mtpm_axis or uniform (default: the scenario's).
+    /// The method: a prior (mtpm, tpm, mtpm_axis, uniform; default: the scenario's), or
+    /// prior+planner as batch's --methods names it (uniform+lawnmower), so that a row of a
+    /// batch's runs.csv replays with its method and world_seed.
     #[arg(long)]
     method: Option<String>,
     /// The planner: aco_apf (the paper's), random, lawnmower, greedy or tour (default: the
@@ -116,11 +118,28 @@ impl StepProgress {
 /// Run one mission and write its directory.
 pub fn run(a: RunArgs) -> Result<(), Failure> {
     let mut overrides = Override::sets(&a.sets)?;
-    if let Some(m) = &a.method {
+    // `--method prior+planner`: the prior, and the planner unless --planner names it too.
+    let (prior, planner) = match a.method.as_deref().map(|m| m.split_once('+')) {
+        Some(Some((prior, planner))) => match &a.planner {
+            Some(p) if p.trim() != planner.trim() => {
+                return Err(Failure::Input(format!(
+                    "--method {} names the planner {:?} and --planner {p:?}; give one of them",
+                    a.method.as_deref().unwrap_or_default(),
+                    planner.trim()
+                )));
+            }
+            _ => (Some(prior.trim()), Some(("--method", planner.trim()))),
+        },
+        _ => (
+            a.method.as_deref(),
+            a.planner.as_deref().map(|p| ("--planner", p)),
+        ),
+    };
+    if let Some(m) = prior {
         overrides.push(Override::flag("--method", "method", m));
     }
-    if let Some(p) = &a.planner {
-        overrides.push(Override::flag("--planner", "planner", p));
+    if let Some((flag, p)) = planner {
+        overrides.push(Override::flag(flag, "planner", p));
     }
     if let Some(s) = a.seed {
         overrides.push(Override::flag("--seed", "seed", &s.to_string()));

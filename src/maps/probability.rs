@@ -594,7 +594,7 @@ impl ProbabilityMap {
     /// the sensing system does in the pheromone's loop, `PheromoneMap::scale_span_and_search`);
     /// nothing when the sum is not tracked.
     ///
-    /// In blocks of [`LANES`] cells, branch-free within a block so it vectorises: a block with a
+    /// In blocks of `LANES` (8) cells, branch-free within a block so it vectorises: a block with a
     /// cell above the negligible share adds each cell's loss (0 for the negligible ones) to one of
     /// LANES f32 accumulators, and the lanes are added in order in f64 at the end. Most blocks of
     /// a search are wholly negligible and cost only the scan for the span's largest ln P. The

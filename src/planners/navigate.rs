@@ -134,6 +134,45 @@ impl NavGrid {
     }
 
     /// The nearest free coarse cell to `p` (ring by ring), if any.
+    /// `p`, or, when it lies within the margin of an obstacle boundary (a false alarm inside a
+    /// no-fly zone, a straight-line prediction through one), the nearest point that keeps the
+    /// margin: pushed radially out of each obstacle in turn (a few rounds for overlapping ones),
+    /// else the centre of the nearest free block. A UAV sent to a goal inside a margin flies
+    /// straight at it and ends pinned against the obstacle (or between it and a wall); one sent
+    /// to the projection looks at the goal from outside.
+    pub fn outside(&self, p: DVec2) -> DVec2 {
+        let mut q = p;
+        for _ in 0..4 {
+            let mut moved = false;
+            for o in &self.obstacles {
+                let d = o.boundary_distance(q);
+                if d < self.margin {
+                    let out = q - o.centre;
+                    let dir = if out.length() > 1e-9 {
+                        out / out.length()
+                    } else {
+                        DVec2::X
+                    };
+                    q = o.centre + dir * (o.radius + self.margin + 1e-6);
+                    moved = true;
+                }
+            }
+            let inside = q.clamp(
+                DVec2::splat(0.5),
+                DVec2::new(f64::from(self.width) - 0.5, f64::from(self.height) - 0.5),
+            );
+            moved |= inside != q;
+            q = inside;
+            if !moved {
+                return q;
+            }
+        }
+        if crate::planning::constraints::clear_of(&self.obstacles, q, self.margin) {
+            return q;
+        }
+        self.nearest_free(p).map_or(q, Self::block_centre)
+    }
+
     fn nearest_free(&self, p: DVec2) -> Option<IVec2> {
         let b = self.block_of(p);
         if self.is_free(b) {
@@ -358,5 +397,52 @@ impl Course {
             None if !stale => self.follow(nav, pos, goal, k, true),
             None => Some(self.path.first().copied().unwrap_or(goal) - pos),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world() -> WorldSpec {
+        WorldSpec {
+            width: 200,
+            height: 200,
+            airports: vec![],
+            obstacles: vec![Obstacle {
+                centre: DVec2::new(100.0, 100.0),
+                radius: 20.0,
+            }],
+            targets: vec![],
+        }
+    }
+
+    #[test]
+    fn a_goal_inside_a_margin_is_moved_to_its_edge_and_one_outside_is_kept() {
+        let g = NavGrid::new(&world(), 5.0);
+        // Inside the obstacle, 10 cells right of its centre: out along +x to 20 + 5.
+        let q = g.outside(DVec2::new(110.0, 100.0));
+        assert!((q - DVec2::new(125.0, 100.0)).length() < 1e-5, "{q}");
+        // Within the margin (boundary distance 2): pushed to 5.
+        let q = g.outside(DVec2::new(100.0, 122.0));
+        assert!((q - DVec2::new(100.0, 125.0)).length() < 1e-5, "{q}");
+        // Outside the margin: unchanged.
+        let p = DVec2::new(130.0, 100.0);
+        assert_eq!(g.outside(p), p);
+    }
+
+    #[test]
+    fn a_goal_pushed_off_the_map_is_brought_back_onto_it_clear_of_the_margin() {
+        // An obstacle touching the bottom edge: a point inside it, below its centre, would be
+        // pushed off the map; it ends on the map, keeping the margin.
+        let mut w = world();
+        w.obstacles[0].centre = DVec2::new(100.0, 10.0);
+        let g = NavGrid::new(&w, 5.0);
+        let q = g.outside(DVec2::new(100.0, 5.0));
+        assert!(
+            q.y >= 0.5 && q.x >= 0.5 && q.x <= 199.5 && q.y <= 199.5,
+            "{q}"
+        );
+        assert!(w.obstacles[0].boundary_distance(q) >= 5.0 - 1e-6, "{q}");
     }
 }

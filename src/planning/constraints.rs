@@ -61,8 +61,9 @@ pub fn clear_of(obstacles: &[Obstacle], p: DVec2, margin: f64) -> bool {
 /// S_op for a UAV at `cell` heading `heading` (eq. 2): within phi_max of the heading (S_p), on the
 /// map, at least R_safe from every obstacle boundary (S_o) and every other flying UAV (S_u).
 ///
-/// When no move satisfies them all: the on-map move within phi_max of largest clearance, or, when
-/// none is within phi_max (at a wall), the on-map move of smallest turn.
+/// When no move satisfies them all: the on-map move within phi_max of largest clearance (and,
+/// when the obstacles leave R_safe but another UAV does not, the one farthest from the nearest
+/// UAV), or, when none is within phi_max (at a wall), the on-map move of smallest turn.
 pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> CandidateSet {
     let turn = |d: IVec2| angle_between(move_angle(d), heading);
     let in_p: Vec<IVec2> = NEIGHBOURS
@@ -81,16 +82,30 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         return CandidateSet::Options(options);
     }
     if !in_p.is_empty() {
-        // Largest clearance; ties to the smallest turn, then neighbour order.
+        // Largest obstacle clearance up to R_safe; among moves that clear the obstacles by
+        // R_safe (the trap is another UAV), the largest distance to the nearest other UAV up to
+        // R_safe; then the largest clearance, the smallest turn, neighbour order. Without a UAV
+        // within R_safe this is the largest clearance, as eq. (2)'s fallback always was.
         // (`max_by` would keep the last of equals: a fold keeps the first.)
-        let key = |d: IVec2| (clearance(c.obstacles, centre(cell + d)), -turn(d));
+        let key = |d: IVec2| {
+            let p = centre(cell + d);
+            let clear = clearance(c.obstacles, p);
+            let apart = c
+                .others
+                .iter()
+                .map(|o| o.distance(p))
+                .fold(f64::INFINITY, f64::min);
+            [clear.min(c.r_safe), apart.min(c.r_safe), clear, -turn(d)]
+        };
         let best = in_p[1..].iter().copied().fold(in_p[0], |best, d| {
             let (kb, kd) = (key(best), key(d));
-            if kd.0.total_cmp(&kb.0).then(kd.1.total_cmp(&kb.1)).is_gt() {
-                d
-            } else {
-                best
-            }
+            let order = kd
+                .iter()
+                .zip(&kb)
+                .fold(std::cmp::Ordering::Equal, |o, (x, y)| {
+                    o.then(x.total_cmp(y))
+                });
+            if order.is_gt() { d } else { best }
         });
         return CandidateSet::Fallback(best);
     }

@@ -548,39 +548,44 @@ pub fn decide(
                 continue;
             }
             let here = f.start.pos;
-            goals[i] = plan.routes[i].first().map(|&g| {
-                let (seen, routed) = match g {
-                    Goal::Target(j) => (picture.seen[j], Routed::Target(tracked[j].clone())),
-                    Goal::Contact(id) => {
-                        let c = picture.extras.iter().find(|c| c.id == id);
-                        let seen = c.map(|c| (c.predicted(k), c.vel, f64::from(k)));
-                        let (pos, vel) = seen.map_or((here, DVec2::ZERO), |s| (s.0, s.1));
-                        let r = Routed::Contact {
-                            pos,
-                            vel,
-                            seen: f64::from(k),
-                        };
-                        (seen, r)
+            // Goals inside an obstacle's margin are looked at from its edge.
+            goals[i] = plan.routes[i]
+                .first()
+                .map(|&g| {
+                    let (seen, routed) = match g {
+                        Goal::Target(j) => (picture.seen[j], Routed::Target(tracked[j].clone())),
+                        Goal::Contact(id) => {
+                            let c = picture.extras.iter().find(|c| c.id == id);
+                            let seen = c.map(|c| (c.predicted(k), c.vel, f64::from(k)));
+                            let (pos, vel) = seen.map_or((here, DVec2::ZERO), |s| (s.0, s.1));
+                            let r = Routed::Contact {
+                                pos,
+                                vel,
+                                seen: f64::from(k),
+                            };
+                            (seen, r)
+                        }
+                    };
+                    match seen {
+                        // Detected within R_uav: the contact's position, led by its motion.
+                        Some((pos, vel, _)) if pos.distance(here) <= p.r_uav => {
+                            let lead =
+                                (super::navigate::steps_between(here, pos) - p.r_atk).max(0.0);
+                            (pos + vel * lead, true)
+                        }
+                        _ => {
+                            let problem = Problem {
+                                targets: std::slice::from_ref(&routed),
+                                uavs: &[],
+                                reach: p.r_atk - 1.5,
+                                detour: &detour,
+                                home_cost: &home_cost,
+                            };
+                            (problem.leg(here, f64::from(k), 0, 0.0).pos, false)
+                        }
                     }
-                };
-                match seen {
-                    // Detected within R_uav: the contact's position, led by its motion.
-                    Some((pos, vel, _)) if pos.distance(here) <= p.r_uav => {
-                        let lead = (super::navigate::steps_between(here, pos) - p.r_atk).max(0.0);
-                        (pos + vel * lead, true)
-                    }
-                    _ => {
-                        let problem = Problem {
-                            targets: std::slice::from_ref(&routed),
-                            uavs: &[],
-                            reach: p.r_atk - 1.5,
-                            detour: &detour,
-                            home_cost: &home_cost,
-                        };
-                        (problem.leg(here, f64::from(k), 0, 0.0).pos, false)
-                    }
-                }
-            });
+                })
+                .map(|(pos, near)| (nav.tight.outside(pos), near));
             look_again(
                 &mut plan,
                 &picture,
