@@ -244,7 +244,7 @@ fn missions(c: &mut Criterion) {
         scenario: s.clone(),
         methods: vec![(&Mtpm).into(), (&Tpm).into()],
         runs: 16,
-        seed: 1,
+        seeds: vec![1],
         shard: None,
         jobs: 2,
         steps: false,

@@ -578,3 +578,202 @@ fn the_progress_line_shows_each_methods_mean() {
         assert!(last.contains(&want), "{want:?} not in {last:?}");
     }
 }
+
+/// `batch small` with short missions, `--runs 2` worlds per base seed, mtpm vs tpm; its stdout.
+fn pooled(out: &Path, seeds: &str, extra: &[&str]) -> String {
+    let mut args = vec![
+        "batch",
+        "small",
+        "--runs",
+        "2",
+        "--methods",
+        "mtpm,tpm",
+        "--set",
+        "max_steps=200",
+        "--no-report",
+        "--seed",
+        seeds,
+        "--out",
+    ];
+    args.push(out.to_str().unwrap());
+    args.extend_from_slice(extra);
+    bin_ok(&args)
+}
+
+/// The rows of runs.csv without their world index, and the world indexes.
+fn rows_without_world(text: &str) -> (Vec<u32>, Vec<String>) {
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let (w, rest) = l.split_once(',').unwrap();
+            (w.parse::<u32>().unwrap(), rest.to_string())
+        })
+        .unzip()
+}
+
+#[test]
+fn pooled_seeds_fly_each_seeds_own_worlds() {
+    let t = tempfile::tempdir().unwrap();
+    let all = t.path().join("all");
+    let stdout = pooled(&all, "11,4242,31337", &[]);
+    assert!(
+        stdout.starts_with("6 worlds, base seeds 11, 4242, 31337 (2 worlds each); "),
+        "{stdout}"
+    );
+    let (worlds, rows) = rows_without_world(&read(&all.join("runs.csv")));
+    assert_eq!(worlds, [0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5]);
+    // Each base seed's rows are byte for byte those of a batch of it alone, but for the world
+    // index: worlds 2 and 3 are worlds 0 and 1 of seed 4242.
+    let mut world_seeds = Vec::new();
+    for (i, seed) in ["11", "4242", "31337"].into_iter().enumerate() {
+        let alone = t.path().join(seed);
+        let stdout = pooled(&alone, seed, &[]);
+        assert!(
+            stdout.starts_with(&format!("2 worlds, seed {seed}; ")),
+            "{stdout}"
+        );
+        let text = read(&alone.join("runs.csv"));
+        let (w, r) = rows_without_world(&text);
+        assert_eq!(w, [0, 0, 1, 1]);
+        assert_eq!(r, rows[4 * i..4 * i + 4], "base seed {seed}");
+        if i == 0 {
+            // The first seed's rows keep their world indexes too.
+            assert!(read(&all.join("runs.csv")).starts_with(&text));
+        }
+        world_seeds.extend(
+            json(&alone.join("manifest.json"))["world_seeds"]
+                .as_array()
+                .cloned()
+                .unwrap(),
+        );
+        // A one-seed batch's files say nothing of a seed list.
+        for f in ["manifest.json", "summary.json"] {
+            assert!(json(&alone.join(f)).get("seeds").is_none(), "{f}");
+        }
+    }
+    let m = json(&all.join("manifest.json"));
+    assert_eq!(m["seeds"], serde_json::json!([11, 4242, 31337]));
+    assert_eq!(
+        (m["seed"].as_u64(), m["runs"].as_u64()),
+        (Some(11), Some(6))
+    );
+    assert_eq!(m["world_seeds"].as_array().unwrap(), &world_seeds);
+    let s = json(&all.join("summary.json"));
+    assert_eq!(s["seeds"], serde_json::json!([11, 4242, 31337]));
+    assert_eq!(
+        (s["runs"].as_u64(), s["batch_runs"].as_u64()),
+        (Some(6), Some(6))
+    );
+    assert_eq!(s["methods"]["mtpm"]["captured"]["n"], 6);
+    // The report says the seeds.
+    bin_ok(&["report", all.to_str().unwrap()]);
+    let html = read(&all.join("report.html"));
+    assert!(html.contains("base seeds 11, 4242, 31337 (2 worlds each)"));
+    assert!(html.contains("<li>batch base seeds: 11, 4242, 31337 (2 worlds each)</li>"));
+}
+
+#[test]
+fn a_pooled_batch_sharded_and_merged_is_the_unsharded_batch() {
+    let t = tempfile::tempdir().unwrap();
+    let whole = t.path().join("whole");
+    pooled(&whole, "5,6", &["--jobs", "2"]);
+    let shards: Vec<_> = (1..=2).map(|i| t.path().join(format!("s{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let stdout = pooled(
+            dir,
+            "5,6",
+            &["--jobs", "1", "--shard", &format!("{}/2", i + 1)],
+        );
+        assert!(
+            stdout.starts_with(&format!(
+                "2 worlds (shard {}/2 of a batch of 4), base seeds 5, 6 (2 worlds each); ",
+                i + 1
+            )),
+            "{stdout}"
+        );
+        let m = json(&dir.join("manifest.json"));
+        let want: Vec<u32> = (0..4).filter(|w| w % 2 == i as u32).collect();
+        assert_eq!(m["worlds"], serde_json::json!(want));
+    }
+    let merged = t.path().join("merged");
+    let stdout = bin_ok(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+    ]);
+    assert!(
+        stdout.starts_with("4 worlds, base seeds 5, 6 (2 worlds each); "),
+        "{stdout}"
+    );
+    for f in ["runs.csv", "summary.json"] {
+        assert_eq!(read(&whole.join(f)), read(&merged.join(f)), "{f}");
+    }
+    let strip = |p: &Path| {
+        let mut m = json(p);
+        m.as_object_mut().unwrap().remove("command");
+        m
+    };
+    assert_eq!(
+        strip(&whole.join("manifest.json")),
+        strip(&merged.join("manifest.json"))
+    );
+    // Shards of other base seeds are not of this batch.
+    let other = t.path().join("other");
+    pooled(&other, "5,7", &["--shard", "2/2"]);
+    let out = Command::new(BIN)
+        .args(["merge", "--out"])
+        .arg(t.path().join("bad"))
+        .args([&shards[0], &other])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("the base seed(s) differs"), "{e}");
+}
+
+#[test]
+fn a_bad_seed_list_is_an_error_naming_it() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("b");
+    for (seeds, want) in [
+        ("11,,x", "--seed 11,,x: an empty seed"),
+        ("11,x", "--seed 11,x: \"x\" is not a seed"),
+        ("11,4242,11", "--seed 11,4242,11: seed 11 is given twice"),
+        ("", "--seed : an empty seed"),
+        (
+            "18446744073709551616",
+            "is not a seed (an integer from 0 to",
+        ),
+    ] {
+        let o = Command::new(BIN)
+            .args([
+                "batch",
+                "small",
+                "--runs",
+                "1",
+                "--no-report",
+                "--seed",
+                seeds,
+                "--out",
+            ])
+            .arg(&out)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{seeds}: {e}");
+        assert!(e.contains(want), "{seeds}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(!out.exists());
+    }
+    // `run` flies one world: one seed.
+    let o = Command::new(BIN)
+        .args(["run", "small", "--seed", "1,2", "--no-report", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!out.exists());
+}

@@ -222,7 +222,7 @@ fn suite_batches_are_the_same_whatever_the_thread_count() {
             scenario: s.clone(),
             methods: vec![method("mtpm"), method("mtpm+tour")],
             runs: 3,
-            seed: 5,
+            seeds: vec![5],
             shard: None,
             jobs,
             steps: false,

@@ -627,6 +627,44 @@ fn sweep_help_lists_only_what_a_sweep_takes() {
 }
 
 #[test]
+fn a_sweep_pools_base_seeds_as_a_batch_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (sw, b) = (tmp.path().join("sw"), tmp.path().join("b"));
+    let common = ["--runs", "2", "--seed", "4,5", "--set", "max_steps=200"];
+    let mut args = vec!["sweep", "small", "--vary", "uavs.count=2,3", "--out"];
+    args.push(sw.to_str().unwrap());
+    args.extend(common);
+    let o = bin(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut args = vec![
+        "batch",
+        "small",
+        "--set",
+        "uavs.count=2",
+        "--no-report",
+        "--out",
+    ];
+    args.push(b.to_str().unwrap());
+    args.extend(common);
+    let o = bin(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(sw.join("sweep.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| row[head.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(
+        (col("uavs.count"), col("method"), col("runs")),
+        ("2", "mtpm", "4")
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("summary.json")).unwrap()).unwrap();
+    let mean = summary["methods"]["mtpm"]["coverage"]["mean"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(col("coverage_mean").parse::<f64>().unwrap(), mean);
+}
+
+#[test]
 fn a_long_run_shows_its_progress() {
     // A single run printed nothing until its end (swarm64: 19 s). Shown after a delay (1 s;
     // 0 here), to stderr, as steps of the most the mission can take.

@@ -320,6 +320,58 @@ fn a_batch_killed_with_sigkill_resumes_to_the_unbroken_result() {
 }
 
 #[test]
+fn a_pooled_batch_killed_resumes_to_the_unbroken_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pooled = ["--runs", "5", "--seed", "3,1"];
+    let full = tmp.path().join("full");
+    let o = bin(&batch_args(full.to_str().unwrap(), &pooled));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let cut = tmp.path().join("cut");
+    let cut_s = cut.to_str().unwrap();
+    let mut args = batch_args(cut_s, &pooled);
+    args.extend(["--jobs", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_swarmsearch"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while partial_rows(&cut) < 4 && start.elapsed() < Duration::from_secs(60) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let killed_at = partial_rows(&cut);
+    // Another seed list is another batch.
+    if !cut.exists() {
+        let o = bin(&batch_args(
+            cut_s,
+            &["--runs", "5", "--seed", "3,2", "--resume"],
+        ));
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            stderr(&o).contains("seeds is [3,1] there but [3,2] here"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let mut args = batch_args(cut_s, &pooled);
+    args.push("--resume");
+    let o = bin(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in ["runs.csv", "summary.json"] {
+        assert!(
+            read(&full.join(f)) == read(&cut.join(f)),
+            "{f} differs (killed at {killed_at})"
+        );
+    }
+}
+
+#[test]
 fn resume_with_a_different_batch_refuses_and_says_what_differs() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("b");
@@ -328,6 +380,10 @@ fn resume_with_a_different_batch_refuses_and_says_what_differs() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     for (extra, want) in [
         (&["--seed", "9"][..], "seed is 1 there but 9 here"),
+        (
+            &["--seed", "1,9"][..],
+            "seeds is absent there but [1,9] here",
+        ),
         (&["--methods", "mtpm,tpm,mtpm_axis"][..], "methods"),
         (
             &["--set", "uavs.count=3"][..],

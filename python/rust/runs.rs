@@ -130,7 +130,7 @@ pub fn run<'py>(
 /// The paired batch (`swarmsearch batch`, without files): `(rows, wall_ms, summary)`, the rows
 /// as a list of dicts in (world, method) order.
 #[pyfunction]
-#[pyo3(signature = (scenario, scenario_json, sets, methods, runs, seed=None, planner=None, baseline=None, jobs=None))]
+#[pyo3(signature = (scenario, scenario_json, sets, methods, runs, seeds=None, planner=None, baseline=None, jobs=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn batch<'py>(
     py: Python<'py>,
@@ -139,7 +139,7 @@ pub fn batch<'py>(
     sets: Vec<String>,
     methods: Vec<String>,
     runs: u32,
-    seed: Option<u64>,
+    seeds: Option<Vec<u64>>,
     planner: Option<String>,
     baseline: Option<String>,
     jobs: Option<usize>,
@@ -177,7 +177,22 @@ pub fn batch<'py>(
         None if names.iter().any(|n| n == "tpm") => "tpm".into(),
         None => names[0].clone(),
     };
-    let base = seed.unwrap_or(s.seed);
+    let seeds = seeds.unwrap_or_else(|| vec![s.seed]);
+    if seeds.is_empty() {
+        return Err(value_error("seed: give at least one base seed"));
+    }
+    if let Some(twice) = seeds
+        .iter()
+        .enumerate()
+        .find_map(|(i, x)| seeds[..i].contains(x).then_some(x))
+    {
+        return Err(value_error(format!(
+            "seed: base seed {twice} is given twice (its worlds would be flown twice)"
+        )));
+    }
+    if u64::from(runs) * seeds.len() as u64 > u64::from(u32::MAX) {
+        return Err(value_error("runs: too many worlds for one batch"));
+    }
     let jobs = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -187,7 +202,7 @@ pub fn batch<'py>(
         scenario: s,
         methods: ms,
         runs,
-        seed: base,
+        seeds,
         shard: None,
         jobs,
         steps: false,
@@ -197,7 +212,7 @@ pub fn batch<'py>(
     let results = py.detach(|| run_batch(&spec, &())).map_err(value_error)?;
     let rows: Vec<_> = results.iter().map(|r| r.row.clone()).collect();
     let wall: Vec<f64> = results.iter().map(|r| r.wall_ms).collect();
-    let summary = summarise(&rows, &names, &baseline, runs, base);
+    let summary = summarise(&rows, &names, &baseline, spec.world_count(), &spec.seeds);
     let list = PyList::empty(py);
     for r in &rows {
         list.append(pythonize::pythonize(py, r)?)?;

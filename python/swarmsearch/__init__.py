@@ -18,7 +18,7 @@ command line's message.
 
 from __future__ import annotations
 
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Union
 
 from . import _native
 from ._args import ScenarioLike, SetLike, scenario_source, set_args
@@ -73,7 +73,7 @@ def batch(
     scenario: ScenarioLike = "paper",
     methods: Sequence[str] = ("mtpm", "tpm"),
     runs: int = 30,
-    seed: Optional[int] = None,
+    seed: Union[int, Sequence[int], None] = None,
     set: SetLike = None,
     planner: Optional[str] = None,
     baseline: Optional[str] = None,
@@ -83,12 +83,15 @@ def batch(
     has seed ``world_seed(seed, i)``, every method flies the same worlds), on ``jobs`` threads
     (default: every core) with the GIL released. ``baseline`` (default ``tpm`` when it is
     among the methods, else the first) is what ``Runs.summary["comparisons"]`` compares with.
+    ``seed`` may be a list of base seeds, pooled as ``swarmsearch batch --seed 11,4242`` pools
+    them: ``runs`` worlds each, world ``i`` being world ``i % runs`` of ``seed[i // runs]``.
     """
     if isinstance(methods, str):
         methods = [m for m in methods.split(",") if m]
     path, text = scenario_source(scenario)
+    seeds = None if seed is None else [seed] if isinstance(seed, int) else list(seed)
     rows, wall, summary = _native.batch(
-        path, text, set_args(set), list(methods), runs, seed, planner, baseline, jobs
+        path, text, set_args(set), list(methods), runs, seeds, planner, baseline, jobs
     )
     return Runs(rows, wall, summary)
 

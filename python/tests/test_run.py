@@ -132,6 +132,26 @@ def test_batch_is_the_cli_batch(cli, tmp_path):
     assert runs.method("tpm")["world"].tolist() == [0, 1, 2]
 
 
+def test_batch_pools_base_seeds_as_the_cli_does(cli, tmp_path):
+    out = tmp_path / "b"
+    cli("batch", "small", "--runs", 2, "--seed", "5,9", "--methods", "mtpm,tpm",
+        "--set", "max_steps=200", "--out", out, "--no-report", "--jobs", 2)
+    with open(out / "runs.csv") as f:
+        rows = list(csv.DictReader(f))
+    runs = swarmsearch.batch("small", methods="mtpm,tpm", runs=2, seed=[5, 9],
+                             set={"max_steps": 200})
+    assert runs.rows == len(rows) == 8
+    assert runs["world_seed"].tolist() == [int(r["world_seed"]) for r in rows]
+    assert runs["coverage"].tolist() == [float(r["coverage"]) for r in rows]
+    assert runs["world_seed"][4] == swarmsearch.world_seed(9, 0)
+    summary = json.loads((out / "summary.json").read_text())
+    assert runs.summary["seeds"] == summary["seeds"] == [5, 9]
+    assert runs.summary["methods"]["mtpm"]["coverage"]["mean"] == \
+        summary["methods"]["mtpm"]["coverage"]["mean"]
+    with pytest.raises(ValueError, match="given twice"):
+        swarmsearch.batch("small", runs=1, seed=[5, 5])
+
+
 def test_runs_as_data_frames(monkeypatch):
     runs = swarmsearch.batch("small", methods=["mtpm", "tpm"], runs=2, seed=1)
     # The frame libraries are not dependencies: what each is handed, through a stand-in module.

@@ -24,7 +24,7 @@ pub struct BatchArgs {
     /// or the benchmark suite's bench/pd50, bench/stale, bench/noprior, bench/drift, bench/evasive,
     /// bench/comm100, bench/short, bench/crowd, bench/narrow, bench/combined.
     pub scenario: PathBuf,
-    /// Number of worlds.
+    /// Worlds per base seed of --seed (with one seed, the number of worlds).
     #[arg(long, default_value_t = 30)]
     pub runs: u32,
     /// Methods, comma separated; each is compared with --baseline. A method is a prior
@@ -41,9 +41,12 @@ pub struct BatchArgs {
     /// aco_apf unless it says otherwise).
     #[arg(long)]
     pub planner: Option<String>,
-    /// Base seed (default: the scenario's); world i's seed derives from (seed, i) alone.
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Base seed, or several comma separated (11,4242,31337) pooled into one paired batch of
+    /// --runs worlds each: world i is world i mod runs of seed number i / runs, its seed derived
+    /// from (that seed, i mod runs) alone, so each seed's worlds are those of a batch of it
+    /// alone (default: the scenario's seed).
+    #[arg(long, value_name = "SEED[,SEED...]")]
+    pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -80,7 +83,8 @@ pub struct BatchArgs {
 pub struct SweepArgs {
     /// Scenario file (RON), or the name of an embedded one (paper, small, swarm8).
     pub scenario: PathBuf,
-    /// Number of worlds of each combination.
+    /// Worlds of each combination per base seed of --seed (with one seed, the number of
+    /// worlds).
     #[arg(long, default_value_t = 30)]
     pub runs: u32,
     /// Methods, comma separated, as `batch --methods` takes them; each is compared with
@@ -94,9 +98,10 @@ pub struct SweepArgs {
     /// The planner of the methods named by their prior alone (default: the scenario's).
     #[arg(long)]
     pub planner: Option<String>,
-    /// Base seed (default: the scenario's); every combination flies the same worlds.
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Base seed, or several comma separated, pooled as `batch --seed` pools them (default: the
+    /// scenario's); every combination flies the same worlds.
+    #[arg(long, value_name = "SEED[,SEED...]")]
+    pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -123,7 +128,7 @@ impl SweepArgs {
             methods: self.methods.clone(),
             baseline: self.baseline.clone(),
             planner: self.planner.clone(),
-            seed: self.seed,
+            seed: self.seed.clone(),
             jobs: self.jobs,
             shard: None,
             sets: self.sets.clone(),
@@ -335,6 +340,37 @@ pub(super) fn shard(arg: &Option<String>) -> Result<Option<Shard>, Failure> {
     }
 }
 
+/// The base seeds of `--seed`: comma separated non-negative integers, each given once.
+pub(super) fn base_seeds(flag: &str, text: &str) -> Result<Vec<u64>, Failure> {
+    let bad = |why: String| {
+        Failure::Input(format!(
+            "{flag} {text}: {why}; give a seed or several separated by commas, e.g. {flag} \
+             11,4242,31337"
+        ))
+    };
+    let mut seeds: Vec<u64> = Vec::new();
+    for part in text.split(',') {
+        let seed: u64 = part.trim().parse().map_err(|_| {
+            bad(if part.trim().is_empty() {
+                "an empty seed (two commas, or one at an end)".into()
+            } else {
+                format!(
+                    "{:?} is not a seed (an integer from 0 to {})",
+                    part.trim(),
+                    u64::MAX
+                )
+            })
+        })?;
+        if seeds.contains(&seed) {
+            return Err(bad(format!(
+                "seed {seed} is given twice (its worlds would be flown twice)"
+            )));
+        }
+        seeds.push(seed);
+    }
+    Ok(seeds)
+}
+
 fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     let mut overrides = Override::sets(&a.sets)?;
     if let Some(p) = &a.planner {
@@ -348,7 +384,10 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     )?;
     let names: Vec<String> = methods.iter().map(|m| m.name().to_string()).collect();
     let baseline = baseline(a.baseline.as_deref(), &names, &scenario.planner)?;
-    let seed = a.seed.unwrap_or(scenario.seed);
+    let seeds = match &a.seed {
+        Some(s) => base_seeds("--seed", s)?,
+        None => vec![scenario.seed],
+    };
     let shard = if a.unsharded { None } else { shard(&a.shard)? };
     let jobs = a
         .jobs
@@ -359,41 +398,33 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     if a.runs == 0 {
         return Err(Failure::Input("--runs must be at least 1".into()));
     }
-    let worlds: Vec<u32> = (0..a.runs)
-        .filter(|w| shard.is_none_or(|s| s.owns(*w)))
-        .collect();
-    if let (Some(s), true) = (shard, worlds.is_empty()) {
+    let total = u64::from(a.runs) * seeds.len() as u64;
+    if total > u64::from(u32::MAX) {
         return Err(Failure::Input(format!(
-            "shard {}/{} has no world of --runs {} (shard I runs the worlds i with i mod N = \
-             I - 1): use at most {} shards",
-            s.index, s.count, a.runs, a.runs
+            "--runs {} with {} base seeds is {total} worlds: at most {} in one batch",
+            a.runs,
+            seeds.len(),
+            u32::MAX
         )));
     }
-    let manifest = Manifest {
-        version: env!("CARGO_PKG_VERSION").into(),
-        command: std::env::args().collect(),
-        scenario: scenario.clone(),
-        methods: names,
-        baseline,
-        runs: a.runs,
-        seed,
-        shard,
-        world_seeds: worlds
-            .iter()
-            .map(|w| swarmsearch::seeds::world_seed(seed, u64::from(*w)))
-            .collect(),
-        worlds,
-    };
     let spec = BatchSpec {
         scenario,
         methods,
         runs: a.runs,
-        seed,
+        seeds,
         shard,
         jobs,
         steps: a.steps,
         example: true,
     };
+    if let (Some(s), None) = (shard, spec.worlds().next()) {
+        return Err(Failure::Input(format!(
+            "shard {}/{} has no world of the batch's {total} worlds (shard I runs the worlds i \
+             with i mod N = I - 1): use at most {total} shards",
+            s.index, s.count
+        )));
+    }
+    let manifest = Manifest::new(&spec, baseline);
     Ok((spec, manifest))
 }
 

@@ -120,34 +120,17 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
                 );
                 continue;
             }
-            let worlds: Vec<u32> = (0..a.runs)
-                .filter(|w| shard.is_none_or(|s| s.owns(*w)))
-                .collect();
-            let manifest = Manifest {
-                version: env!("CARGO_PKG_VERSION").into(),
-                command: std::env::args().collect(),
-                scenario: scenario.clone(),
-                methods: ms.iter().map(|m| m.name().to_string()).collect(),
-                baseline: ms[0].name().to_string(),
-                runs: a.runs,
-                seed,
-                shard,
-                world_seeds: worlds
-                    .iter()
-                    .map(|w| swarmsearch::seeds::world_seed(seed, u64::from(*w)))
-                    .collect(),
-                worlds,
-            };
             let spec = BatchSpec {
                 scenario: scenario.clone(),
                 methods: ms.clone(),
                 runs: a.runs,
-                seed,
+                seeds: vec![seed],
                 shard,
                 jobs,
                 steps: false,
                 example: false,
             };
+            let manifest = Manifest::new(&spec, ms[0].name().to_string());
             let t = Instant::now();
             let partial = PartialBatch::create(&dir, &spec, &manifest)?;
             let bar = Bar::new((manifest.worlds.len() * ms.len()) as u64, &manifest.methods);

@@ -71,8 +71,12 @@ pub struct BatchSummary {
     /// Worlds in the whole batch (`runs`, unless this is a shard).
     #[serde(default)]
     pub batch_runs: u32,
-    /// Base seed.
+    /// Base seed (the first, of a batch pooling several).
     pub seed: u64,
+    /// Every base seed of a batch pooling several, `batch_runs / seeds.len()` worlds each;
+    /// empty (and not written) for a batch of one base seed, `seed`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
     /// The method compared against.
     pub baseline: String,
     /// `methods.<name>.<metric>`.
@@ -131,20 +135,26 @@ fn interval(ci: (f64, f64), n: usize, (lo, hi): (f64, f64)) -> [f64; 2] {
     [ci.0.clamp(lo, hi), ci.1.clamp(lo, hi)]
 }
 
-/// Summarise rows (of any order) into `summary.json`.
+/// Summarise rows (of any order) into `summary.json`: `runs` worlds of the batch of base
+/// seeds `seeds`.
 pub fn summarise(
     rows: &[RunRow],
     methods: &[String],
     baseline: &str,
     runs: u32,
-    seed: u64,
+    seeds: &[u64],
 ) -> BatchSummary {
     let mut out = BatchSummary {
         kind: "batch".into(),
         runs,
         shard: None,
         batch_runs: runs,
-        seed,
+        seed: seeds.first().copied().unwrap_or_default(),
+        seeds: if seeds.len() > 1 {
+            seeds.to_vec()
+        } else {
+            Vec::new()
+        },
         baseline: baseline.into(),
         methods: BTreeMap::new(),
         comparisons: BTreeMap::new(),
@@ -241,6 +251,21 @@ pub fn worlds_phrase(s: &BatchSummary) -> String {
     }
 }
 
+/// "seed 7", or for a batch pooling several base seeds "base seeds 11, 4242, 31337 (30 worlds
+/// each)".
+pub fn seeds_phrase(s: &BatchSummary) -> String {
+    if s.seeds.len() > 1 {
+        let list: Vec<String> = s.seeds.iter().map(u64::to_string).collect();
+        format!(
+            "base seeds {} ({} worlds each)",
+            list.join(", "),
+            s.batch_runs / s.seeds.len() as u32
+        )
+    } else {
+        format!("seed {}", s.seed)
+    }
+}
+
 /// A p-value as printed: `< 0.001` below that, else three decimals.
 pub fn format_p(p: f64) -> String {
     if p.is_nan() {
@@ -309,9 +334,9 @@ pub fn table(s: &BatchSummary) -> String {
     ];
     let paper = !s.paper.is_empty();
     let mut t = format!(
-        "{}, seed {}; means with 95% t intervals clipped to each metric's range{}\n",
+        "{}, {}; means with 95% t intervals clipped to each metric's range{}\n",
         worlds_phrase(s),
-        s.seed,
+        seeds_phrase(s),
         if paper {
             "; the paper's Monte Carlo means beside them"
         } else {
@@ -418,6 +443,7 @@ mod tests {
             shard: None,
             batch_runs: st.n as u32,
             seed: 7,
+            seeds: Vec::new(),
             baseline: "tpm".into(),
             methods: [("mtpm".into(), per.clone()), ("tpm".into(), per)].into(),
             comparisons: [(

@@ -6,7 +6,6 @@ use crate::metrics::Recording;
 use crate::prepared::PreparedWorld;
 use crate::runner::{MissionOutput, RunSummary, run_mission};
 use crate::scenario::Scenario;
-use crate::seeds::world_seed;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -48,14 +47,15 @@ impl Shard {
 /// What to run.
 #[derive(Clone)]
 pub struct BatchSpec {
-    /// The scenario (its `seed` is ignored: worlds take theirs from `seed`).
+    /// The scenario (its `seed` is ignored: worlds take theirs from `seeds`).
     pub scenario: Scenario,
     /// Methods (prior x planner), in output order.
     pub methods: Vec<Method>,
-    /// Number of worlds.
+    /// Worlds per base seed (with one base seed, the number of worlds).
     pub runs: u32,
-    /// Base seed.
-    pub seed: u64,
+    /// The base seeds, at least one, pooled into one paired batch of `runs` worlds each: world
+    /// `w` is world `w % runs` of base seed `seeds[w / runs]` ([`BatchSpec::world_seed`]).
+    pub seeds: Vec<u64>,
     /// This process's share of the worlds.
     pub shard: Option<Shard>,
     /// Threads (one single-threaded App per task).
@@ -68,15 +68,30 @@ pub struct BatchSpec {
 }
 
 impl BatchSpec {
+    /// Worlds in the whole batch: `runs` per base seed (saturating at `u32::MAX`).
+    pub fn world_count(&self) -> u32 {
+        pooled_worlds(self.runs, self.seeds.len())
+    }
+
+    /// The seed of world `w` (`w` below [`BatchSpec::world_count`]).
+    pub fn world_seed(&self, w: u32) -> u64 {
+        crate::seeds::batch_world_seed(&self.seeds, self.runs, w)
+    }
+
     /// The worlds this process runs, in order.
     pub fn worlds(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..self.runs).filter(|w| self.shard.is_none_or(|s| s.owns(*w)))
+        (0..self.world_count()).filter(|w| self.shard.is_none_or(|s| s.owns(*w)))
     }
 
     /// The world whose full record is kept for `example/` (the first this process runs).
     pub fn example_world(&self) -> Option<u32> {
         self.example.then(|| self.worlds().next()).flatten()
     }
+}
+
+/// Worlds of a batch of `runs` worlds for each of `seeds` base seeds (saturating at `u32::MAX`).
+pub fn pooled_worlds(runs: u32, seeds: usize) -> u32 {
+    u32::try_from(seeds).map_or(u32::MAX, |n| runs.saturating_mul(n))
 }
 
 /// One row of `runs.csv`: a world, a method, and the run's summary (without its wall time,
@@ -280,7 +295,7 @@ pub fn run_batch_with(
         .worlds()
         .map(|w| WorldSlot {
             index: w,
-            seed: world_seed(spec.seed, u64::from(w)),
+            seed: spec.world_seed(w),
             prepared: std::sync::Mutex::new(None),
             left: AtomicUsize::new(spec.methods.iter().filter(|m| !skip(w, m.name())).count()),
         })

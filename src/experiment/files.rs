@@ -21,16 +21,64 @@ pub struct Manifest {
     pub methods: Vec<String>,
     /// Baseline method.
     pub baseline: String,
-    /// Worlds in the whole batch.
+    /// Worlds in the whole batch (of every base seed).
     pub runs: u32,
-    /// Base seed.
+    /// Base seed (the first, of a batch pooling several).
     pub seed: u64,
+    /// Every base seed of a batch pooling several (`batch --seed 11,4242`), `runs / seeds.len()`
+    /// worlds each; empty (and not written) for a batch of one base seed, `seed`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
     /// This directory's shard, if any.
     pub shard: Option<Shard>,
     /// Worlds in this directory.
     pub worlds: Vec<u32>,
     /// Their seeds.
     pub world_seeds: Vec<u64>,
+}
+
+impl Manifest {
+    /// The manifest of `spec`'s batch (this process's shard of it), compared with `baseline`,
+    /// run by this program with this command line.
+    pub fn new(spec: &BatchSpec, baseline: String) -> Self {
+        let worlds: Vec<u32> = spec.worlds().collect();
+        Self {
+            version: env!("CARGO_PKG_VERSION").into(),
+            command: std::env::args().collect(),
+            scenario: spec.scenario.clone(),
+            methods: spec.methods.iter().map(|m| m.name().to_string()).collect(),
+            baseline,
+            runs: spec.world_count(),
+            seed: spec.seeds.first().copied().unwrap_or_default(),
+            seeds: if spec.seeds.len() > 1 {
+                spec.seeds.clone()
+            } else {
+                Vec::new()
+            },
+            shard: spec.shard,
+            world_seeds: worlds.iter().map(|w| spec.world_seed(*w)).collect(),
+            worlds,
+        }
+    }
+
+    /// The base seeds: `seeds`, or `[seed]` for a batch of one.
+    pub fn base_seeds(&self) -> Vec<u64> {
+        if self.seeds.is_empty() {
+            vec![self.seed]
+        } else {
+            self.seeds.clone()
+        }
+    }
+
+    /// Worlds per base seed.
+    pub fn runs_per_seed(&self) -> u32 {
+        self.runs / self.base_seeds().len() as u32
+    }
+
+    /// The seed of world `w` of the whole batch.
+    pub fn world_seed(&self, w: u32) -> u64 {
+        crate::seeds::batch_world_seed(&self.base_seeds(), self.runs_per_seed(), w)
+    }
 }
 
 #[derive(Serialize)]
@@ -84,7 +132,7 @@ pub fn write_rows(
         &manifest.methods,
         &manifest.baseline,
         manifest.worlds.len() as u32,
-        manifest.seed,
+        &manifest.base_seeds(),
     );
     summary.shard = manifest.shard;
     summary.batch_runs = manifest.runs;
@@ -106,6 +154,8 @@ struct Identity<'a> {
     baseline: &'a str,
     runs: u32,
     seed: u64,
+    #[serde(skip_serializing_if = "<[u64]>::is_empty")]
+    seeds: &'a [u64],
     shard: Option<Shard>,
     steps: bool,
 }
@@ -118,6 +168,7 @@ fn identity<'a>(manifest: &'a Manifest, steps: bool) -> Identity<'a> {
         baseline: &manifest.baseline,
         runs: manifest.runs,
         seed: manifest.seed,
+        seeds: &manifest.seeds,
         shard: manifest.shard,
         steps,
     }

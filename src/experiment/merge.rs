@@ -178,6 +178,17 @@ pub fn merge(
         .first()
         .ok_or_else(|| MergeError::Incomplete("no shard directories given".into()))?;
     let (first, _) = read_shard(first_dir)?;
+    let seeds = first.base_seeds();
+    if first.runs == 0 || first.runs % seeds.len() as u32 != 0 {
+        return Err(bad(
+            &first_dir.join("manifest.json"),
+            format!(
+                "runs {} is not a positive multiple of the {} base seed(s)",
+                first.runs,
+                seeds.len()
+            ),
+        ));
+    }
     let count = first.shard.map_or(1, |s| s.count);
     let mut seen = vec![None::<PathBuf>; count as usize];
     let mut rows = Vec::new();
@@ -191,8 +202,8 @@ pub fn merge(
         if m.scenario != first.scenario {
             return Err(mismatch("the scenario"));
         }
-        if m.seed != first.seed {
-            return Err(mismatch("the seed"));
+        if m.base_seeds() != seeds {
+            return Err(mismatch("the base seed(s)"));
         }
         if m.methods != first.methods || m.baseline != first.baseline {
             return Err(mismatch("the method list"));
@@ -252,7 +263,7 @@ pub fn merge(
     manifest.world_seeds = manifest
         .worlds
         .iter()
-        .map(|w| crate::seeds::world_seed(first.seed, u64::from(*w)))
+        .map(|w| first.world_seed(*w))
         .collect();
     manifest.command = std::env::args().collect();
     let by_index: Vec<PathBuf> = seen.into_iter().flatten().collect();

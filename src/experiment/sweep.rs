@@ -159,7 +159,7 @@ pub fn run_sweep(
             .into_iter()
             .map(|r| r.row)
             .collect();
-        let summary = summarise(&rows, &methods, baseline, base.runs, base.seed);
+        let summary = summarise(&rows, &methods, baseline, base.world_count(), &base.seeds);
         points.push(SweepPoint {
             settings,
             summary,

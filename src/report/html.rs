@@ -260,17 +260,43 @@ fn shard_note(s: &Value) -> String {
     }
 }
 
+/// ("master seed", "7"), or for a batch pooling several base seeds ("base seeds", "11, 4242
+/// (30 worlds each)").
+fn seeds_note(s: &Value) -> (&'static str, String) {
+    match s
+        .get("seeds")
+        .and_then(Value::as_array)
+        .filter(|v| v.len() > 1)
+    {
+        Some(seeds) => {
+            let list: Vec<String> = seeds.iter().map(|v| num(Some(v), 0)).collect();
+            let each = s
+                .get("batch_runs")
+                .and_then(Value::as_u64)
+                .map_or_else(|| "–".into(), |n| (n / seeds.len() as u64).to_string());
+            (
+                "base seeds",
+                format!("{} ({each} worlds each)", list.join(", ")),
+            )
+        }
+        None => ("master seed", num(s.get("seed"), 0)),
+    }
+}
+
 fn batch_tables(h: &mut String, b: &BatchData) {
     let s = &b.summary;
     let paper = has_paper(s);
     let _ = write!(
         h,
-        "<h2>Summary</h2>\n<p>{} runs (worlds) per method{}, master seed {}, baseline {}. Means with \
+        "<h2>Summary</h2>\n<p>{} runs (worlds) per method{}, {}, baseline {}. Means with \
 95% Student t intervals in brackets, clipped to each metric's range (r_cov and r_TPM within [0, 100%], \
 counts at least 0, captured at most the targets); <em>n</em> where there are too few worlds for one{}.</p>\n",
         num(s.get("runs"), 0),
         shard_note(s),
-        num(s.get("seed"), 0),
+        {
+            let (what, seeds) = seeds_note(s);
+            format!("{what} {seeds}")
+        },
         escape(&b.baseline.to_uppercase()),
         if paper {
             "; the paper's Monte Carlo means (section 5) beside them"
@@ -510,11 +536,8 @@ fn provenance(h: &mut String, input: &Input) {
             );
         }
         Input::Batch(b) => {
-            let _ = write!(
-                h,
-                "<li>batch master seed: {}</li>",
-                num(b.summary.get("seed"), 0)
-            );
+            let (what, seeds) = seeds_note(&b.summary);
+            let _ = write!(h, "<li>batch {what}: {seeds}</li>");
             let mut seeds: Vec<(usize, String)> = b
                 .rows
                 .iter()
