@@ -90,7 +90,7 @@ impl BatchSpec {
 }
 
 /// Worlds of a batch of `runs` worlds for each of `seeds` base seeds (saturating at `u32::MAX`).
-pub fn pooled_worlds(runs: u32, seeds: usize) -> u32 {
+fn pooled_worlds(runs: u32, seeds: usize) -> u32 {
     u32::try_from(seeds).map_or(u32::MAX, |n| runs.saturating_mul(n))
 }
 
