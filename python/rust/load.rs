@@ -6,7 +6,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
 use swarmsearch::methods::Method;
-use swarmsearch::scenario::{Scenario, check, load_scenario_or_builtin, override_fields};
+use swarmsearch::scenario::{
+    Override, Scenario, check_overridden, override_with, parse_with_overrides, read_scenario_text,
+};
 
 /// Where a scenario comes from.
 pub enum Source {
@@ -29,7 +31,7 @@ pub fn scenario(
     planner: Option<&str>,
     seed: Option<u64>,
 ) -> PyResult<Scenario> {
-    let mut sets = sets.to_vec();
+    let mut overrides = Override::sets(sets).map_err(value_error)?;
     // `prior+planner` names both (a `planner` argument then names the same one or fails).
     let (method, planner) = match method.and_then(|m| m.split_once('+')) {
         Some((m, p)) => match planner {
@@ -40,26 +42,31 @@ pub fn scenario(
                     p.trim()
                 )));
             }
-            _ => (Some(m.trim()), Some(p.trim())),
+            _ => (Some(m.trim()), Some(("--method", p.trim()))),
         },
-        None => (method, planner),
+        None => (method, planner.map(|p| ("--planner", p))),
     };
+    // Labelled as the command line labels them, so that its messages are the CLI's.
     if let Some(m) = method {
-        sets.push(format!("method={m}"));
+        overrides.push(Override::flag("--method", "method", m));
     }
-    if let Some(p) = planner {
-        sets.push(format!("planner={p}"));
+    if let Some((flag, p)) = planner {
+        overrides.push(Override::flag(flag, "planner", p));
     }
     if let Some(s) = seed {
-        sets.push(format!("seed={s}"));
+        overrides.push(Override::flag("--seed", "seed", &s.to_string()));
     }
     match source {
-        Source::Path(p) => load_scenario_or_builtin(Path::new(p), &sets).map_err(value_error),
+        Source::Path(p) => {
+            let path = Path::new(p);
+            let text = read_scenario_text(path).map_err(value_error)?;
+            parse_with_overrides(&text, path, &overrides).map_err(value_error)
+        }
         Source::Json(text) => {
             let s: Scenario = serde_json::from_str(text)
                 .map_err(|e| value_error(format!("scenario dict: {e}")))?;
-            let s = override_fields(s, &sets).map_err(value_error)?;
-            check(s, None, Path::new("scenario dict"), &sets).map_err(value_error)
+            let s = override_with(s, &overrides).map_err(value_error)?;
+            check_overridden(s, None, Path::new("scenario dict"), &overrides).map_err(value_error)
         }
     }
 }
