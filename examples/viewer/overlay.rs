@@ -105,6 +105,7 @@ fn log_events(
         let why = match r.reason {
             ReturnReason::Resource => "resource low",
             ReturnReason::AllCaptured => "all captured",
+            ReturnReason::Planner => "sent home by its planner",
         };
         log.push(format!("k {:>5}  UAV {} returns ({why})", r.step, r.uav));
     }

@@ -133,7 +133,6 @@ impl NavGrid {
         extra
     }
 
-    /// The nearest free coarse cell to `p` (ring by ring), if any.
     /// `p`, or, when it lies within the margin of an obstacle boundary (a false alarm inside a
     /// no-fly zone, a straight-line prediction through one), the nearest point that keeps the
     /// margin: pushed radially out of each obstacle in turn (a few rounds for overlapping ones),
@@ -173,6 +172,7 @@ impl NavGrid {
         self.nearest_free(p).map_or(q, Self::block_centre)
     }
 
+    /// The nearest free coarse cell to `p` (ring by ring), if any.
     fn nearest_free(&self, p: DVec2) -> Option<IVec2> {
         let b = self.block_of(p);
         if self.is_free(b) {
