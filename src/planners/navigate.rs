@@ -12,6 +12,10 @@ use std::collections::BinaryHeap;
 
 /// Side of a coarse cell, in map cells.
 pub const BLOCK: i32 = 4;
+
+/// Most cells a search on the fine (one-cell) grid expands: enough to leave a pocket round an
+/// airport, small enough that a goal it cannot reach costs milliseconds, not a map's worth.
+const FINE_EXPANSIONS: usize = 60_000;
 /// Fixed-point costs of a coarse orthogonal and diagonal move (exact and platform independent).
 const ORTHO: u32 = 1000;
 const DIAG: u32 = 1414;
@@ -21,6 +25,10 @@ const DIAG: u32 = 1414;
 pub struct NavGrid {
     width: u32,
     height: u32,
+    /// Cells a block is wide.
+    block: i32,
+    /// Most cells one search expands before it gives up (the fine grid's searches stay local).
+    expansions: usize,
     /// Coarse columns and rows.
     cw: i32,
     ch: i32,
@@ -33,21 +41,27 @@ pub struct NavGrid {
 impl NavGrid {
     /// The grid of `world` at `margin` cells from every obstacle boundary.
     pub fn new(world: &WorldSpec, margin: f64) -> Self {
-        let cw = (world.width as i32 + BLOCK - 1) / BLOCK;
-        let ch = (world.height as i32 + BLOCK - 1) / BLOCK;
+        Self::with_block(world, margin, BLOCK)
+    }
+
+    /// The grid of `world` at `margin`, in blocks of `block` cells (1: the cells themselves).
+    pub fn with_block(world: &WorldSpec, margin: f64, block: i32) -> Self {
+        let cw = (world.width as i32 + block - 1) / block;
+        let ch = (world.height as i32 + block - 1) / block;
         // A block is free when its centre keeps the margin: a path through free centres keeps
         // it (up to the sagitta of the obstacle's arc between two centres, a fraction of a cell).
         let reach = margin;
         let mut free = vec![true; (cw * ch) as usize];
         for o in &world.obstacles {
             let r = o.radius + reach;
-            let x0 = (((o.centre.x - r) / f64::from(BLOCK)).floor() as i32).clamp(0, cw - 1);
-            let x1 = (((o.centre.x + r) / f64::from(BLOCK)).ceil() as i32).clamp(0, cw - 1);
-            let y0 = (((o.centre.y - r) / f64::from(BLOCK)).floor() as i32).clamp(0, ch - 1);
-            let y1 = (((o.centre.y + r) / f64::from(BLOCK)).ceil() as i32).clamp(0, ch - 1);
+            let b = f64::from(block);
+            let x0 = (((o.centre.x - r) / b).floor() as i32).clamp(0, cw - 1);
+            let x1 = (((o.centre.x + r) / b).ceil() as i32).clamp(0, cw - 1);
+            let y0 = (((o.centre.y - r) / b).floor() as i32).clamp(0, ch - 1);
+            let y1 = (((o.centre.y + r) / b).ceil() as i32).clamp(0, ch - 1);
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    let c = Self::block_centre(IVec2::new(x, y));
+                    let c = (IVec2::new(x, y).as_dvec2() + 0.5) * f64::from(block);
                     if o.boundary_distance(c) < reach {
                         free[(y * cw + x) as usize] = false;
                     }
@@ -57,6 +71,12 @@ impl NavGrid {
         Self {
             width: world.width,
             height: world.height,
+            block,
+            expansions: if block >= BLOCK {
+                usize::MAX
+            } else {
+                FINE_EXPANSIONS
+            },
             cw,
             ch,
             free,
@@ -70,14 +90,15 @@ impl NavGrid {
         self.margin
     }
 
-    fn block_centre(b: IVec2) -> DVec2 {
-        (b.as_dvec2() + 0.5) * f64::from(BLOCK)
+    fn block_centre(&self, b: IVec2) -> DVec2 {
+        (b.as_dvec2() + 0.5) * f64::from(self.block)
     }
 
     fn block_of(&self, p: DVec2) -> IVec2 {
+        let b = f64::from(self.block);
         IVec2::new(
-            ((p.x / f64::from(BLOCK)).floor() as i32).clamp(0, self.cw - 1),
-            ((p.y / f64::from(BLOCK)).floor() as i32).clamp(0, self.ch - 1),
+            ((p.x / b).floor() as i32).clamp(0, self.cw - 1),
+            ((p.y / b).floor() as i32).clamp(0, self.ch - 1),
         )
     }
 
@@ -169,7 +190,7 @@ impl NavGrid {
         if crate::planning::constraints::clear_of(&self.obstacles, q, self.margin) {
             return q;
         }
-        self.nearest_free(p).map_or(q, Self::block_centre)
+        self.nearest_free(p).map_or(q, |b| self.block_centre(b))
     }
 
     /// The nearest free coarse cell to `p` (ring by ring), if any.
@@ -187,7 +208,7 @@ impl NavGrid {
                     }
                     let c = IVec2::new(x, y);
                     if self.is_free(c) {
-                        let d = Self::block_centre(c).distance_squared(p);
+                        let d = self.block_centre(c).distance_squared(p);
                         if best.is_none_or(|(bd, _)| d < bd) {
                             best = Some((d, c));
                         }
@@ -218,10 +239,15 @@ impl NavGrid {
         let mut open = BinaryHeap::new();
         g[idx(start)] = 0;
         open.push(Reverse((h(start), 0u32, idx(start) as u32)));
+        let mut expanded = 0usize;
         while let Some(Reverse((_, gc, i))) = open.pop() {
             let i = i as usize;
             if gc > g[i] {
                 continue;
+            }
+            expanded += 1;
+            if expanded > self.expansions {
+                return None;
             }
             let b = IVec2::new(i as i32 % self.cw, i as i32 / self.cw);
             if b == goal {
@@ -259,7 +285,11 @@ impl NavGrid {
             blocks.push(IVec2::new(i as i32 % self.cw, i as i32 / self.cw));
         }
         blocks.reverse();
-        let mut path: Vec<DVec2> = blocks.into_iter().skip(1).map(Self::block_centre).collect();
+        let mut path: Vec<DVec2> = blocks
+            .into_iter()
+            .skip(1)
+            .map(|b| self.block_centre(b))
+            .collect();
         path.push(to);
         Some(path)
     }
@@ -297,6 +327,12 @@ pub struct Navigator {
     pub wide: NavGrid,
     /// The fallback margin.
     pub tight: NavGrid,
+    /// R_safe exactly, cell by cell: built the first time neither coarse grid has a path (a
+    /// pocket between a map corner and a no-fly zone whose gaps are narrower than the coarse
+    /// grids' margins at their resolution), and searched only near the UAV.
+    legal: std::sync::OnceLock<NavGrid>,
+    world: WorldSpec,
+    r_safe: f64,
 }
 
 impl Navigator {
@@ -305,7 +341,16 @@ impl Navigator {
         Self {
             wide: NavGrid::new(world, r_safe + clearance),
             tight: NavGrid::new(world, r_safe + 1.0),
+            legal: std::sync::OnceLock::new(),
+            world: world.clone(),
+            r_safe,
         }
+    }
+
+    /// The cell-by-cell grid at R_safe (see `legal`).
+    pub fn legal(&self) -> &NavGrid {
+        self.legal
+            .get_or_init(|| NavGrid::with_block(&self.world, self.r_safe, 1))
     }
 }
 
@@ -318,6 +363,8 @@ pub struct Course {
     planned: u32,
     /// Whether the path needed the tight margin.
     tight: bool,
+    /// Whether it needed the cell-by-cell grid at R_safe.
+    fine: bool,
 }
 
 impl Course {
@@ -370,11 +417,18 @@ impl Course {
         let clear = |grid: &NavGrid, a: DVec2, b: DVec2| grid.segment_clear(a, b);
         if stale {
             self.tight = false;
+            self.fine = false;
             self.path = match nav.wide.path(pos, goal) {
                 Some(p) => p,
                 None => {
                     self.tight = true;
-                    nav.tight.path(pos, goal).unwrap_or_default()
+                    match nav.tight.path(pos, goal) {
+                        Some(p) => p,
+                        None => {
+                            self.fine = true;
+                            nav.legal().path(pos, goal).unwrap_or_default()
+                        }
+                    }
                 }
             };
             self.goal = Some(goal);
@@ -385,6 +439,9 @@ impl Course {
         let mut seen = self.path.iter().rposition(|w| clear(&nav.wide, pos, *w));
         if seen.is_none() && self.tight {
             seen = self.path.iter().rposition(|w| clear(&nav.tight, pos, *w));
+        }
+        if seen.is_none() && self.fine {
+            seen = self.path.iter().rposition(|w| clear(nav.legal(), pos, *w));
         }
         match seen {
             Some(i) => {
@@ -444,5 +501,30 @@ mod tests {
             "{q}"
         );
         assert!(w.obstacles[0].boundary_distance(q) >= 5.0 - 1e-6, "{q}");
+    }
+    #[test]
+    fn a_pocket_the_coarse_grids_close_is_left_on_the_cell_grid_at_r_safe() {
+        // An airport corner (199.5, 0.5) boxed in by a no-fly zone whose gaps to the two edges
+        // are 3.1 cells (east, below R_safe = 4: closed) and 5.4 cells (south: open at R_safe
+        // for the bottom row of cells only). The 4-cell grids at R_safe + 3 and R_safe + 1 have
+        // no way out; the cell grid at R_safe has, and every waypoint keeps R_safe.
+        let mut w = world();
+        w.obstacles[0] = Obstacle {
+            centre: DVec2::new(172.8, 29.4),
+            radius: 24.0,
+        };
+        let nav = Navigator::new(&w, 4.0, 3.0);
+        let (from, to) = (DVec2::new(199.5, 0.5), DVec2::new(176.0, 123.0));
+        assert!(nav.wide.path(from, to).is_none());
+        assert!(nav.tight.path(from, to).is_none());
+        let path = nav
+            .legal()
+            .path(from, to)
+            .expect("a way out along the bottom row");
+        assert!(path.iter().all(|p| nav.legal().point_clear(*p)));
+        // A course from the corner takes it, instead of flying straight at the goal.
+        let mut course = Course::default();
+        let dir = course.direction(&nav, from, to, 1, 10.0).unwrap();
+        assert!(dir.x < 0.0 && dir.y.abs() < dir.x.abs(), "{dir}");
     }
 }
