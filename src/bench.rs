@@ -400,6 +400,7 @@ mod tests {
             incursions: 0,
             separation_violations: 0,
             last_capture_step: None,
+            capture_steps: Default::default(),
             uavs: 4,
             landed: 4,
             lost: 0,

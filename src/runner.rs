@@ -49,6 +49,11 @@ pub struct RunSummary {
     /// Step of the last capture (`None` when nothing was captured).
     #[serde(default)]
     pub last_capture_step: Option<u32>,
+    /// Steps of the captures, in increasing order (one per target captured). Not part of a
+    /// run's `summary.json` (its `world.json` lists the captures); a batch's `runs.csv` has
+    /// it as `capture_steps`.
+    #[serde(skip)]
+    pub capture_steps: Vec<u32>,
     /// N_uav.
     pub uavs: u32,
     /// UAVs landed.
@@ -174,6 +179,11 @@ pub fn summarise_world(
         incursions: record.incursions,
         separation_violations: record.separations,
         last_capture_step: record.captures.iter().map(|c| c.k).max(),
+        capture_steps: {
+            let mut ks: Vec<u32> = record.captures.iter().map(|c| c.k).collect();
+            ks.sort_unstable();
+            ks
+        },
         uavs: p.uav_count,
         landed: record.landings.len() as u32,
         lost: record.lost.len() as u32,

@@ -38,6 +38,37 @@ fn batch(out: &Path, extra: &[&str]) {
     );
 }
 
+/// Every row's `capture_steps` lists `captured` steps in increasing order, the last being
+/// `last_capture_step` (both empty when nothing was captured); some row has several.
+fn assert_capture_steps(runs_csv: &str) {
+    let mut r = csv::Reader::from_reader(runs_csv.as_bytes());
+    let head = r.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).expect(name);
+    let (captured, last, steps) = (
+        col("captured"),
+        col("last_capture_step"),
+        col("capture_steps"),
+    );
+    let mut several = false;
+    for row in r.records() {
+        let row = row.unwrap();
+        let ks: Vec<u32> = row[steps]
+            .split(' ')
+            .filter(|t| !t.is_empty())
+            .map(|t| t.parse().unwrap())
+            .collect();
+        assert_eq!(ks.len(), row[captured].parse::<usize>().unwrap(), "{row:?}");
+        assert!(ks.windows(2).all(|w| w[0] <= w[1]), "{row:?}");
+        let want: Option<u32> = (!row[last].is_empty()).then(|| row[last].parse().unwrap());
+        assert_eq!(ks.last().copied(), want, "{row:?}");
+        several |= ks.len() >= 2;
+    }
+    assert!(
+        several,
+        "no run captured two targets: the test shows nothing"
+    );
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -58,6 +89,8 @@ fn jobs_and_shards_do_not_change_results() {
             .unwrap()
             .starts_with("world,method,world_seed,steps,timed_out,targets,captured,coverage")
     );
+
+    assert_capture_steps(&rows);
 
     let shards: Vec<_> = (1..=3).map(|i| t.path().join(format!("s{i}"))).collect();
     for (i, s) in shards.iter().enumerate() {

@@ -253,7 +253,15 @@ fn batch_report_has_batch_figures_and_comparisons() {
     }
     assert_png(&f.join("prior.png"), prior_fig::size(2));
     assert_gif(&f.join("replay.gif"), 300);
-    assert_eq!(summary.figures.len(), 19);
+    // The methods side by side; no captures over time: this runs.csv, as those written before
+    // the column, has no capture_steps.
+    assert_png(
+        &f.join("methods.png"),
+        swarmsearch::report::methods_fig::size(2),
+    );
+    assert_vector_svg(&f.join("methods.svg"));
+    assert!(!f.join("captures_over_time.png").exists());
+    assert_eq!(summary.figures.len(), 21);
     let html = std::fs::read_to_string(&summary.html).unwrap();
     assert_self_contained(&html);
     for needle in [
@@ -268,6 +276,9 @@ fn batch_report_has_batch_figures_and_comparisons() {
         "+10.7%",
         " pp [",
         "one example world (seed 11)",
+        "Figures 7 to 9 cover all 5 worlds",
+        "Figure 9. Every method of the batch",
+        "Figure 10. Replay",
     ] {
         assert!(html.contains(needle), "html lacks {needle:?}");
     }
@@ -284,8 +295,50 @@ fn batch_report_has_batch_figures_and_comparisons() {
     let (w, h) = (info.info().width, info.info().height);
     assert_eq!((w, h), replay::SMALL);
     assert_eq!(replay::SMALL, replay::SIZE);
-    for name in ["per_world", "differences", "paths", "replay"] {
+    for name in ["per_world", "differences", "methods", "paths", "replay"] {
         assert!(html.contains(&format!("id=\"fig-{name}\"")));
+    }
+    assert!(!html.contains("fig-captures_over_time"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_batch_of_many_methods_leaves_out_the_per_world_figures() {
+    let dir = scratch("many");
+    let methods = [
+        "mtpm",
+        "tpm",
+        "uniform",
+        "mtpm+tour",
+        "tpm+tour",
+        "uniform+tour",
+        "uniform+lawnmower",
+    ];
+    write_synthetic_batch(&dir, 3, &methods).unwrap();
+    let summary = write_report(&dir).unwrap();
+    let f = dir.join("figures");
+    assert!(!f.join("per_world.png").exists() && !f.join("differences.svg").exists());
+    let px = assert_png(
+        &f.join("methods.png"),
+        swarmsearch::report::methods_fig::size(methods.len()),
+    );
+    // Rows coloured by prior: mtpm's blue, tpm's orange and uniform's green dots.
+    for c in [[0, 114, 178], [230, 159, 0], [0, 158, 115]] {
+        assert!(px.contains(&c), "no dot of colour {c:?}");
+    }
+    let html = std::fs::read_to_string(&summary.html).unwrap();
+    assert!(html.contains("Figure 7. Every method of the batch"));
+    assert!(html.contains("Figure 7 covers all 3 worlds"));
+    assert!(html.contains("Figure 8. Replay"));
+    let svg = std::fs::read_to_string(f.join("methods.svg")).unwrap();
+    // Every method names its row (the SVG sets each label on a line of its own).
+    let lines: Vec<&str> = svg.lines().map(str::trim).collect();
+    for m in methods {
+        let baseline = format!("{m} (baseline)");
+        assert!(
+            lines.contains(&m) || lines.contains(&baseline.as_str()),
+            "{m}"
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -388,7 +441,8 @@ fn real_run_and_batch_get_every_figure() {
     assert!(!html.contains("http://") && !html.contains("https://"));
     let batch = t.path().join("batch");
     let out = std::process::Command::new(bin)
-        .args(["batch", "small", "--runs", "3", "--out"])
+        .args(["batch", "small", "--runs", "3", "--methods"])
+        .args(["mtpm,tpm,uniform+lawnmower", "--out"])
         .arg(&batch)
         .output()
         .unwrap();
@@ -402,9 +456,19 @@ fn real_run_and_batch_get_every_figure() {
         "differences.svg",
         "paths.png",
         "prior_log.png",
+        "methods.png",
+        "methods.svg",
+        "captures_over_time.png",
+        "captures_over_time.svg",
     ] {
         assert!(batch.join("figures").join(f).exists(), "missing {f}");
     }
+    let html = std::fs::read_to_string(batch.join("report.html")).unwrap();
+    for (id, n) in [("methods", 9), ("captures_over_time", 10), ("replay", 11)] {
+        assert!(html.contains(&format!("id=\"fig-{id}\"")), "no {id}");
+        assert!(html.contains(&format!("Figure {n}. ")), "no Figure {n}");
+    }
+    assert!(html.contains("methods.svg") && html.contains("captures_over_time.png"));
     // A directory without steps.csv is refused with exit 2, naming the file.
     std::fs::remove_file(run.join("steps.csv")).unwrap();
     let out = std::process::Command::new(bin)
@@ -449,7 +513,7 @@ fn report_bytes_do_not_depend_on_the_thread_count() {
         report_files(&dir)
     };
     let one = render(1);
-    assert_eq!(one.len(), 19 + 1);
+    assert_eq!(one.len(), 21 + 1);
     for threads in [1, 2, 5] {
         let again = render(threads);
         let names: Vec<&String> = again.iter().map(|f| &f.0).collect();

@@ -11,7 +11,8 @@ class Runs(Mapping[str, np.ndarray]):
     """The runs of a batch, one row per (world, method) in that order, as NumPy columns.
 
     ``runs["captured"]`` is a column; ``runs.columns`` their names (those of ``runs.csv``,
-    plus ``wall_ms``); ``runs.summary`` the batch's statistics (the command line's
+    plus ``wall_ms``; ``capture_steps`` holds one integer array per run, the steps of its
+    captures in increasing order); ``runs.summary`` the batch's statistics (the command line's
     ``summary.json``: ``methods.<m>.<metric>`` and ``comparisons.<m>.<metric>`` against the
     baseline). ``to_pandas()`` and ``to_polars()`` build a data frame when those libraries are
     installed (neither is a dependency).
@@ -25,6 +26,12 @@ class Runs(Mapping[str, np.ndarray]):
             values = [r[name] for r in rows]
             if name == "method":
                 cols[name] = np.array(values, dtype=object)
+            elif name == "capture_steps":
+                # runs.csv's "35 120 455": one int64 array per run (empty when none captured).
+                col = np.empty(len(values), dtype=object)
+                for i, v in enumerate(values):
+                    col[i] = np.array([int(t) for t in v.split()], dtype=np.int64)
+                cols[name] = col
             elif name == "last_capture_step":
                 cols[name] = np.array([np.nan if v is None else v for v in values], dtype=float)
             elif all(isinstance(v, bool) for v in values):

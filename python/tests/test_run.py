@@ -123,6 +123,9 @@ def test_batch_is_the_cli_batch(cli, tmp_path):
     assert runs["world_seed"].tolist() == [int(r["world_seed"]) for r in rows]
     assert runs["captured"].tolist() == [int(r["captured"]) for r in rows]
     assert runs["coverage"].tolist() == [float(r["coverage"]) for r in rows]
+    steps = runs["capture_steps"]
+    assert [" ".join(map(str, s)) for s in steps] == [r["capture_steps"] for r in rows]
+    assert [s.size for s in steps] == runs["captured"].tolist()
     assert runs["world_seed"][0] == swarmsearch.world_seed(5, 0)
     summary = json.loads((out / "summary.json").read_text())
     got = runs.summary

@@ -126,6 +126,10 @@ pub struct RunRow {
     pub separation_violations: u32,
     /// Step of the last capture (empty when nothing was captured).
     pub last_capture_step: Option<u32>,
+    /// Steps of the captures in increasing order, space separated (`35 120 455`; empty when
+    /// nothing was captured; empty too in a file written before the column existed).
+    #[serde(default)]
+    pub capture_steps: CaptureSteps,
     /// N_uav.
     pub uavs: u32,
     /// Landed.
@@ -167,6 +171,7 @@ impl RunRow {
             incursions: s.incursions,
             separation_violations: s.separation_violations,
             last_capture_step: s.last_capture_step,
+            capture_steps: CaptureSteps(s.capture_steps.clone()),
             uavs: s.uavs,
             landed: s.landed,
             lost: s.lost,
@@ -196,6 +201,57 @@ impl RunRow {
             "lost" => f64::from(self.lost),
             _ => f64::NAN,
         }
+    }
+}
+
+/// The steps of a run's captures, in increasing order: one CSV field, the steps separated by
+/// spaces (`35 120 455`), empty when nothing was captured.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct CaptureSteps(pub Vec<u32>);
+
+impl CaptureSteps {
+    /// Parse the field: steps separated by whitespace, in increasing order.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let steps = s
+            .split_whitespace()
+            .map(|t| {
+                t.parse::<u32>().map_err(|_| {
+                    format!("capture_steps: {t:?} is not a step (a whole number >= 0)")
+                })
+            })
+            .collect::<Result<Vec<u32>, String>>()?;
+        if let Some(w) = steps.windows(2).find(|w| w[1] < w[0]) {
+            return Err(format!(
+                "capture_steps: {} after {}: the steps must be in increasing order",
+                w[1], w[0]
+            ));
+        }
+        Ok(Self(steps))
+    }
+}
+
+impl std::fmt::Display for CaptureSteps {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (i, k) in self.0.iter().enumerate() {
+            if i > 0 {
+                f.write_str(" ")?;
+            }
+            write!(f, "{k}")?;
+        }
+        Ok(())
+    }
+}
+
+impl Serialize for CaptureSteps {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for CaptureSteps {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Self::parse(&s).map_err(serde::de::Error::custom)
     }
 }
 

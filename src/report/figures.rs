@@ -9,7 +9,10 @@ use super::curves::{self, Curve};
 use super::error::OrRender;
 use super::load::{BatchData, Input, Prior, RunData};
 use super::raster::{self, Layer};
-use super::{ReportError, batch_fig, palette, paths_fig, prior_fig, replay, world_fig};
+use super::{
+    ReportError, batch_fig, captures_fig, methods_fig, palette, paths_fig, prior_fig, replay,
+    world_fig,
+};
 
 /// How a figure is shown in the HTML.
 pub enum Embed {
@@ -208,25 +211,75 @@ fn curve_jobs<'a>(cs: &'a [Curve<'a>], dir: &'a Path) -> Vec<Job<'a>> {
     ]
 }
 
-/// Figures 7-8 of a batch: per-world results and paired differences.
+/// Figures 7 on of a batch, numbered in order: per-world results and paired differences (for
+/// at most [`methods_fig::FEW_METHODS`] methods: with more they are unreadable), the methods'
+/// means with CIs, and captures over time (when `runs.csv` has every run's capture steps).
 fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path) -> Vec<Job<'a>> {
-    vec![
-        Box::new(move || {
+    let mut jobs: Vec<Job<'a>> = Vec::new();
+    let mut number = 7;
+    let few = b.methods.len() <= methods_fig::FEW_METHODS;
+    if few {
+        jobs.push(Box::new(move || {
             let svg = draw_svg!("per_world", batch_fig::SIZE, |r| batch_fig::per_world(r, b));
-            let cap = "Figure 7. Targets captured and coverage per world for every method, with the mean (dashed) and its 95% CI (band) (paper Fig. 8).";
-            vector(dir, "per_world", cap.into(), batch_fig::SIZE, svg)
-        }),
-        Box::new(move || {
+            let cap = format!(
+                "Figure {number}. Targets captured and coverage per world for every method, with the mean (dashed) and its 95% CI (band) (paper Fig. 8)."
+            );
+            vector(dir, "per_world", cap, batch_fig::SIZE, svg)
+        }));
+        number += 1;
+        jobs.push(Box::new(move || {
             let svg = draw_svg!("differences", batch_fig::SIZE, |r| batch_fig::differences(
                 r, b
             ));
             let cap = format!(
-                "Figure 8. Paired differences per world (method minus {}), with the mean difference and its 95% CI.",
+                "Figure {number}. Paired differences per world (method minus {}), with the mean difference and its 95% CI.",
                 b.baseline.to_uppercase()
             );
             vector(dir, "differences", cap, batch_fig::SIZE, svg)
-        }),
-    ]
+        }));
+        number += 1;
+    }
+    let coloured = if few {
+        "one colour per method"
+    } else {
+        "coloured by prior"
+    };
+    jobs.push(Box::new(move || {
+        let size = methods_fig::size(b.methods.len());
+        let svg = draw_svg!("methods", size, |r| methods_fig::draw(r, b));
+        let cap = format!(
+            "Figure {number}. Every method of the batch over its {} worlds: the mean (dot) and its 95% CI (whiskers) of targets captured, coverage r_cov and the step of the last capture (over the worlds with a capture), {coloured}; the baseline {} is shaded, its mean dashed.",
+            num_worlds(b),
+            b.baseline
+        );
+        vector(dir, "methods", cap, size, svg)
+    }));
+    number += 1;
+    if b.capture_steps().is_some() {
+        jobs.push(Box::new(move || {
+            let size = captures_fig::size(&b.methods);
+            let svg = draw_svg!("captures_over_time", size, |r| captures_fig::draw(r, b));
+            let layout = if few {
+                "one line per method"
+            } else {
+                "one panel per planner, its methods coloured by prior, the baseline dashed grey in the others (the methods of a planner that ignores the prior coincide, the last drawn on top)"
+            };
+            let cap = format!(
+                "Figure {number}. Mean number of targets captured by step k over the batch's {} worlds (from each run's capture steps), k from 0 to the longest mission; {layout}.",
+                num_worlds(b)
+            );
+            vector(dir, "captures_over_time", cap, size, svg)
+        }));
+    }
+    jobs
+}
+
+/// The number of worlds in a batch's rows.
+fn num_worlds(b: &BatchData) -> usize {
+    let mut w: Vec<usize> = b.rows.iter().map(|r| r.world).collect();
+    w.sort_unstable();
+    w.dedup();
+    w.len()
 }
 
 /// The replay player (figure `number`) of the first non-baseline method's example.

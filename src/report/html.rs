@@ -69,7 +69,7 @@ pub fn page(input: &Input, figs: &[Figure]) -> String {
     }
     h.push_str("<h2>Figures</h2>\n");
     if let Input::Batch(b) = input {
-        example_note(&mut h, b);
+        example_note(&mut h, b, figs);
     }
     for f in figs {
         figure(&mut h, f);
@@ -444,8 +444,11 @@ Paper single run: MTPM k = 1639, coverage 44.7%, r_TPM 97.3%, 10 captured; TPM k
     }
 }
 
+/// The figures drawn from all of a batch's worlds.
+const BATCH_FIGURES: [&str; 4] = ["per_world", "differences", "methods", "captures_over_time"];
+
 /// Which world the example runs (Figures 1-6 and the replay) come from.
-fn example_note(h: &mut String, b: &BatchData) {
+fn example_note(h: &mut String, b: &BatchData, figs: &[Figure]) {
     let seed = b
         .examples
         .first()
@@ -455,13 +458,26 @@ fn example_note(h: &mut String, b: &BatchData) {
         .as_ref()
         .and_then(|s| b.rows.iter().find(|r| r.world_seed == *s))
         .map(|r| format!("world {}, ", r.world));
+    // The batch's own figures follow Figures 1-6 (the map and curve figures).
+    let batch_figs = figs
+        .iter()
+        .filter(|f| BATCH_FIGURES.contains(&f.name.as_str()))
+        .count();
+    let all = match batch_figs {
+        0 => String::new(),
+        1 => "; Figure 7 covers".into(),
+        n => format!("; Figures 7 to {} cover", 6 + n),
+    };
     let _ = writeln!(
         h,
-        "<p>Figures 1 to 6 and the replay show one example world ({}seed {}) flown by every method; \
-Figures 7 and 8 cover all {} worlds.</p>",
+        "<p>Figures 1 to 6 and the replay show one example world ({}seed {}) flown by every method{all}{}.</p>",
         world.unwrap_or_default(),
         seed.unwrap_or_else(|| "–".into()),
-        num(b.summary.get("runs"), 0)
+        if batch_figs == 0 {
+            String::new()
+        } else {
+            format!(" all {} worlds", num(b.summary.get("runs"), 0))
+        }
     );
 }
 

@@ -195,6 +195,10 @@ pub struct BatchRow {
     pub tpm_search_rate: f64,
     /// Steps of the mission.
     pub steps: f64,
+    /// Steps of the captures, increasing (`None` when the field is empty, or the column absent:
+    /// see [`BatchData::has_capture_steps`]).
+    #[serde(default)]
+    pub capture_steps: Option<crate::experiment::batch::CaptureSteps>,
 }
 
 /// A fully loaded batch directory.
@@ -210,6 +214,9 @@ pub struct BatchData {
     pub baseline: String,
     /// Rows of `runs.csv`.
     pub rows: Vec<BatchRow>,
+    /// Whether `runs.csv` has the `capture_steps` column (batches written before it existed
+    /// do not).
+    pub has_capture_steps: bool,
     /// Example run of world 0 for each method (same order as `methods`).
     pub examples: Vec<RunData>,
 }
@@ -353,7 +360,11 @@ fn load_batch(dir: &Path, summary: Value) -> Result<BatchData, ReportError> {
         let names: Vec<&str> = absent.iter().map(String::as_str).collect();
         return Err(missing(dir, &names, BATCH_PRODUCER));
     }
-    let rows: Vec<BatchRow> = read_csv(&dir.join("runs.csv"))?;
+    let runs_csv = dir.join("runs.csv");
+    let rows: Vec<BatchRow> = read_csv(&runs_csv)?;
+    let has_capture_steps = csv::Reader::from_path(&runs_csv)
+        .and_then(|mut r| Ok(r.headers()?.iter().any(|h| h == "capture_steps")))
+        .map_err(|e| csv_err(&runs_csv, e))?;
     // Loaded in parallel; the first failure in method order is reported.
     let examples: Vec<Result<RunData, ReportError>> = methods
         .par_iter()
@@ -371,8 +382,47 @@ fn load_batch(dir: &Path, summary: Value) -> Result<BatchData, ReportError> {
         methods,
         baseline,
         rows,
+        has_capture_steps,
         examples,
     })
+}
+
+impl BatchRow {
+    /// The steps of this run's captures (empty when none, or unknown).
+    pub fn capture_steps(&self) -> &[u32] {
+        self.capture_steps.as_ref().map_or(&[], |c| &c.0)
+    }
+}
+
+impl BatchData {
+    /// Each method's capture steps per world (in the order of `methods`), when `runs.csv` has
+    /// them for every row: the column is present and on every row lists as many steps as
+    /// `captured` (a batch merged from shards written before the column existed has it empty).
+    pub fn capture_steps(&self) -> Option<Vec<Vec<&[u32]>>> {
+        if !self.has_capture_steps {
+            return None;
+        }
+        let steps = BatchRow::capture_steps;
+        if self
+            .rows
+            .iter()
+            .any(|r| steps(r).len() as f64 != r.captured)
+        {
+            return None;
+        }
+        Some(
+            self.methods
+                .iter()
+                .map(|m| {
+                    self.rows
+                        .iter()
+                        .filter(|r| r.method == *m)
+                        .map(steps)
+                        .collect()
+                })
+                .collect(),
+        )
+    }
 }
 
 /// Per-method map of world index to a value, from batch rows.

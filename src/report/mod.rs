@@ -4,6 +4,7 @@
 //! into `DIR/figures/` and writes `DIR/report.html`, one file with everything inline.
 
 pub mod batch_fig;
+pub mod captures_fig;
 pub mod curves;
 pub mod error;
 pub mod figures;
@@ -12,6 +13,7 @@ pub mod heatmap;
 pub mod html;
 pub mod load;
 pub mod mapchart;
+pub mod methods_fig;
 pub mod output;
 pub mod palette;
 pub mod paths_fig;
