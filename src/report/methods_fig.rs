@@ -83,8 +83,11 @@ pub fn size(methods: usize) -> (u32, u32) {
     (WIDTH, 84 + row * methods.max(1) as u32)
 }
 
-/// Mean and 95% CI (the CI `None` with one world) of `metric` for `method`, in its unit.
-fn stats(batch: &BatchData, method: &str, metric: &Metric) -> Option<(f64, Option<(f64, f64)>)> {
+/// A mean and its 95% CI (`None` with one world).
+type MeanCi = (f64, Option<(f64, f64)>);
+
+/// Mean and 95% CI of `metric` for `method`, in its unit.
+fn stats(batch: &BatchData, method: &str, metric: &Metric) -> Option<MeanCi> {
     let node = batch
         .summary
         .pointer(&format!("/methods/{method}/{}", metric.key))?;
@@ -125,7 +128,7 @@ pub fn draw<DB: DrawingBackend>(
     let panels = rest.split_evenly((1, METRICS.len()));
     let mut row_px: Vec<i32> = Vec::new();
     for (metric, area) in METRICS.iter().zip(&panels) {
-        let values: Vec<Option<(f64, Option<(f64, f64)>)>> = batch
+        let values: Vec<Option<MeanCi>> = batch
             .methods
             .iter()
             .map(|m| stats(batch, m, metric))
