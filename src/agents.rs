@@ -154,6 +154,15 @@ pub fn flying_positions<'a>(uavs: impl Iterator<Item = (&'a UavId, &'a Uav)>) ->
         .collect()
 }
 
+/// [`flying_positions`] of the UAVs of `order` (ascending index), each read through `get` (a
+/// query's `get`, projected to the UAV's index and state).
+pub fn flying_in_order<'a>(
+    order: &[(UavId, bevy_ecs::entity::Entity)],
+    get: impl Fn(bevy_ecs::entity::Entity) -> Option<(&'a UavId, &'a Uav)>,
+) -> Vec<(u32, DVec2)> {
+    flying_positions(order.iter().filter_map(|&(_, e)| get(e)))
+}
+
 /// Fill `out` with the positions of the flying UAVs other than `id`.
 pub fn others_of(flying: &[(u32, DVec2)], id: u32, out: &mut Vec<DVec2>) {
     out.clear();

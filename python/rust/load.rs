@@ -32,27 +32,8 @@ pub fn scenario(
     seed: Option<u64>,
 ) -> PyResult<Scenario> {
     let mut overrides = Override::sets(sets).map_err(value_error)?;
-    // `prior+planner` names both (a `planner` argument then names the same one or fails).
-    let (method, planner) = match method.and_then(|m| m.split_once('+')) {
-        Some((m, p)) => match planner {
-            Some(q) if q.trim() != p.trim() => {
-                return Err(value_error(format!(
-                    "method {:?} names planner {:?}, but planner {q:?} was given",
-                    method.unwrap_or(""),
-                    p.trim()
-                )));
-            }
-            _ => (Some(m.trim()), Some(("--method", p.trim()))),
-        },
-        None => (method, planner.map(|p| ("--planner", p))),
-    };
     // Labelled as the command line labels them, so that its messages are the CLI's.
-    if let Some(m) = method {
-        overrides.push(Override::flag("--method", "method", m));
-    }
-    if let Some((flag, p)) = planner {
-        overrides.push(Override::flag(flag, "planner", p));
-    }
+    overrides.extend(Override::method_flags(method, planner).map_err(value_error)?);
     if let Some(s) = seed {
         overrides.push(Override::flag("--seed", "seed", &s.to_string()));
     }

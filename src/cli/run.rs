@@ -118,29 +118,10 @@ impl StepProgress {
 /// Run one mission and write its directory.
 pub fn run(a: RunArgs) -> Result<(), Failure> {
     let mut overrides = Override::sets(&a.sets)?;
-    // `--method prior+planner`: the prior, and the planner unless --planner names it too.
-    let (prior, planner) = match a.method.as_deref().map(|m| m.split_once('+')) {
-        Some(Some((prior, planner))) => match &a.planner {
-            Some(p) if p.trim() != planner.trim() => {
-                return Err(Failure::Input(format!(
-                    "--method {} names the planner {:?} and --planner {p:?}; give one of them",
-                    a.method.as_deref().unwrap_or_default(),
-                    planner.trim()
-                )));
-            }
-            _ => (Some(prior.trim()), Some(("--method", planner.trim()))),
-        },
-        _ => (
-            a.method.as_deref(),
-            a.planner.as_deref().map(|p| ("--planner", p)),
-        ),
-    };
-    if let Some(m) = prior {
-        overrides.push(Override::flag("--method", "method", m));
-    }
-    if let Some((flag, p)) = planner {
-        overrides.push(Override::flag(flag, "planner", p));
-    }
+    overrides.extend(
+        Override::method_flags(a.method.as_deref(), a.planner.as_deref())
+            .map_err(Failure::Input)?,
+    );
     if let Some(s) = a.seed {
         overrides.push(Override::flag("--seed", "seed", &s.to_string()));
     }

@@ -6,7 +6,7 @@
 //! scenario's `decision` and `apf` options.
 
 use super::PluginPlanner;
-use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_in_order};
 use crate::knowledge::Known;
 use crate::maps::{CoverageMap, Crescents, PheromoneMap, ProbabilityMap, SensorKernel, cell_index};
 use crate::metrics::Recorder;
@@ -68,13 +68,9 @@ pub fn compute_forces(
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
 ) {
     let k = mission.step;
-    let flying = flying_positions(
-        uav_order
-            .entities()
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _)| (id, u)),
-    );
+    let flying = flying_in_order(uav_order.entities(), |e| {
+        uavs.get(e).ok().map(|(id, u, _)| (id, u))
+    });
     let mut contacts: Vec<DVec2> = Vec::new();
     let mut attractors: Vec<DVec2> = Vec::new();
     let world = &mission.prepared.world;
@@ -128,12 +124,7 @@ pub fn decide(
 ) {
     let k = mission.step;
     let order = order.entities();
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _, _)| (id, u)));
     let mut moves = super::MoveContext::new(&p, &mission, flying);
     let mut log_w: Vec<f64> = Vec::with_capacity(8);
     for &(_, e) in order {

@@ -10,7 +10,7 @@
 //! here with the sensor crescents of this project's `crescent` scoring.
 
 use super::{MoveContext, PluginPlanner};
-use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::Known;
 use crate::maps::{Crescents, ProbabilityMap};
 use crate::metrics::Recorder;
@@ -137,12 +137,7 @@ pub fn decide(
 ) {
     let k = mission.step;
     let order = order.entities();
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
     let mut detected = Vec::new();
     let mut moves = MoveContext::new(&p, &mission, flying);
     for &(_, e) in order {

@@ -352,7 +352,19 @@ impl Navigator {
         self.legal
             .get_or_init(|| NavGrid::with_block(&self.world, self.r_safe, 1))
     }
+
+    /// Grid `i` of [`GRIDS`], from the widest margin: `wide`, `tight`, [`Self::legal`].
+    fn grid(&self, i: usize) -> &NavGrid {
+        match i {
+            0 => &self.wide,
+            1 => &self.tight,
+            _ => self.legal(),
+        }
+    }
 }
+
+/// How many grids a [`Navigator`] plans on.
+const GRIDS: usize = 3;
 
 /// One UAV's way to its current goal: the path it follows while the straight line is blocked.
 #[derive(Debug, Clone, Default)]
@@ -361,10 +373,8 @@ pub struct Course {
     path: Vec<DVec2>,
     /// The step the path was planned, to refresh it now and then.
     planned: u32,
-    /// Whether the path needed the tight margin.
-    tight: bool,
-    /// Whether it needed the cell-by-cell grid at R_safe.
-    fine: bool,
+    /// The grid the path needed ([`Navigator::grid`]: 0 wide, 1 tight, 2 cell by cell at R_safe).
+    grid: usize,
 }
 
 impl Course {
@@ -416,33 +426,16 @@ impl Course {
     ) -> Option<DVec2> {
         let clear = |grid: &NavGrid, a: DVec2, b: DVec2| grid.segment_clear(a, b);
         if stale {
-            self.tight = false;
-            self.fine = false;
-            self.path = match nav.wide.path(pos, goal) {
-                Some(p) => p,
-                None => {
-                    self.tight = true;
-                    match nav.tight.path(pos, goal) {
-                        Some(p) => p,
-                        None => {
-                            self.fine = true;
-                            nav.legal().path(pos, goal).unwrap_or_default()
-                        }
-                    }
-                }
-            };
+            // The first grid with a path: wide, tight, then cell by cell.
+            let found = (0..GRIDS).find_map(|i| nav.grid(i).path(pos, goal).map(|p| (i, p)));
+            (self.grid, self.path) = found.unwrap_or((GRIDS - 1, Vec::new()));
             self.goal = Some(goal);
             self.planned = k;
         }
-        // The farthest waypoint in sight (at the wide margin if any is, else, on a path that
-        // needed the tight one, at that); waypoints behind it are done.
-        let mut seen = self.path.iter().rposition(|w| clear(&nav.wide, pos, *w));
-        if seen.is_none() && self.tight {
-            seen = self.path.iter().rposition(|w| clear(&nav.tight, pos, *w));
-        }
-        if seen.is_none() && self.fine {
-            seen = self.path.iter().rposition(|w| clear(nav.legal(), pos, *w));
-        }
+        // The farthest waypoint in sight at the widest margin any is (up to the one the path
+        // needed); waypoints behind it are done.
+        let seen = (0..=self.grid)
+            .find_map(|i| self.path.iter().rposition(|w| clear(nav.grid(i), pos, *w)));
         match seen {
             Some(i) => {
                 self.path.drain(..i);

@@ -3,7 +3,7 @@
 //! baseline of the search literature).
 
 use super::{MoveContext, PluginPlanner};
-use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_in_order};
 use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
@@ -39,12 +39,7 @@ pub fn decide(
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
     let order = order.entities();
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _, _)| (id, u)));
     let mut moves = MoveContext::new(&p, &mission, flying);
     for &(_, e) in order {
         let Ok((id, uav, mut steer, mut rng)) = uavs.get_mut(e) else {

@@ -43,6 +43,31 @@ impl Override {
         }
     }
 
+    /// The overrides of the command line's `--method` and `--planner`, labelled with them. A
+    /// method may be `prior+planner` (as `batch --methods` and `runs.csv` name it): that sets
+    /// both fields, and a `--planner` naming another planner is an error.
+    pub fn method_flags(method: Option<&str>, planner: Option<&str>) -> Result<Vec<Self>, String> {
+        let (prior, planner) = match method.and_then(|m| m.split_once('+')) {
+            Some((prior, named)) => match planner {
+                Some(p) if p.trim() != named.trim() => {
+                    return Err(format!(
+                        "--method {} names the planner {:?} and --planner {p:?}; give one of them",
+                        method.unwrap_or_default(),
+                        named.trim()
+                    ));
+                }
+                _ => (Some(prior.trim()), Some(("--method", named.trim()))),
+            },
+            None => (method, planner.map(|p| ("--planner", p))),
+        };
+        let mut out: Vec<Self> = prior
+            .map(|m| Self::flag("--method", "method", m))
+            .into_iter()
+            .collect();
+        out.extend(planner.map(|(flag, p)| Self::flag(flag, "planner", p)));
+        Ok(out)
+    }
+
     /// `--set` arguments, in order.
     pub fn sets(args: &[String]) -> Result<Vec<Self>, ScenarioError> {
         args.iter().map(|a| Self::set(a)).collect()

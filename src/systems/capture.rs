@@ -1,6 +1,6 @@
 //! Stage 6: a target is captured when a flying UAV is within R_atk of it (after movement).
 
-use crate::agents::{Target, TargetId, Uav, UavId, flying_positions};
+use crate::agents::{Target, TargetId, Uav, UavId, flying_in_order};
 use crate::knowledge::SwarmKnowledge;
 use crate::metrics::Recorder;
 use crate::mission::{Mission, TargetCaptured};
@@ -22,12 +22,7 @@ pub fn capture(
     uavs: Query<(&UavId, &Uav)>,
     mut targets: Query<(&TargetId, &mut Target)>,
 ) {
-    let flying = flying_positions(
-        uav_order
-            .entities()
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok()),
-    );
+    let flying = flying_in_order(uav_order.entities(), |e| uavs.get(e).ok());
     for &(_, e) in target_order.entities() {
         let Ok((tid, mut t)) = targets.get_mut(e) else {
             continue;

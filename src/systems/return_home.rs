@@ -4,7 +4,7 @@
 //! force, eq. (13). It runs after the planner, for every planner, unless the planner takes the
 //! Returning UAVs itself ([`ReturnHandling::Planner`]).
 
-use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::Known;
 use crate::metrics::Recorder;
 use crate::mission::Mission;
@@ -94,12 +94,7 @@ pub fn steer_home(
         return;
     }
     let order = uav_order.entities();
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
     if !order.iter().any(|&(_, e)| {
         uavs.get(e)
             .is_ok_and(|(_, u, _)| u.mode == UavMode::Returning)

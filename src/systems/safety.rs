@@ -3,7 +3,7 @@
 //! naming the UAV; a forbidden move, or none, is replaced by an allowed one and counted as
 //! overridden; with no allowed move the fallback flies, as for every planner.
 
-use crate::agents::{Steering, Uav, UavId, flying_positions};
+use crate::agents::{Steering, Uav, UavId, flying_in_order};
 use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planners::MoveContext;
@@ -48,12 +48,7 @@ pub fn enforce_constraints(
     if !order.iter().any(|&(_, e)| uavs.get(e).is_ok_and(unchecked)) {
         return Ok(());
     }
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
     let mut moves = MoveContext::new(&p, &mission, flying);
     let mut first_error = None;
     for &(_, e) in order {

@@ -34,7 +34,7 @@ pub use orbit_fit::{FittedOrbit, LinearFit, fit, fit_linear};
 
 use super::navigate::{Course, Navigator};
 use super::{MoveContext, PluginPlanner, Sightings};
-use crate::agents::{Steering, Uav, UavId, UavMode, flying_positions};
+use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::{Contact, Knowledge, Known};
 use crate::maps::Crescents;
 use crate::metrics::Recorder;
@@ -460,12 +460,7 @@ pub fn decide(
     let k = mission.step;
     let state = &mut *state;
     let order = order.entities();
-    let flying = flying_positions(
-        order
-            .iter()
-            .filter_map(|&(_, e)| uavs.get(e).ok())
-            .map(|(id, u, _)| (id, u)),
-    );
+    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
     let n_uav = p.uav_count as usize;
     let searching: Vec<bool> = (0..n_uav)
         .map(|i| {
