@@ -158,6 +158,26 @@ fn parts(c: &mut Criterion) {
     g.bench_function("world generation", |bch| {
         bch.iter(|| black_box(swarmsearch::world::build_world(&s, 7)))
     });
+    // What `run` prepares before its mission: the world with its return field, then the
+    // method's initial map; on one thread (a pool of one), and with the map's bands and the
+    // field beside it on rayon's threads (PreparedWorld::with_prior, as run, batch and the
+    // Python environments' resets do).
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    g.bench_function("prepared world and MTPM map, one thread", |bch| {
+        bch.iter(|| {
+            one.install(|| {
+                let w = PreparedWorld::new(&s, 7).expect("world");
+                black_box(w.prior(&Mtpm));
+            })
+        })
+    });
+    g.bench_function(
+        "prepared world and MTPM map, with_prior on every core",
+        |bch| bch.iter(|| black_box(PreparedWorld::with_prior(&s, 7, &Mtpm).expect("world"))),
+    );
     // The decision step of the 4 UAVs mid-mission (step 1000 of paper world 7 under MTPM):
     // the APF forces (eqs. 10-12), then eq. (2)'s candidates and eq. (13) or eq. (14)'s
     // roulette, as the step's Forces and Decision sets run them. Repeating it draws new roulette

@@ -81,8 +81,8 @@ impl SwarmSearchPlugins {
         let scenario = crate::scenario::check(scenario.clone(), None, &source, &[])
             .map_err(PluginError::Scenario)?;
         let method = Method::of_scenario(&scenario).expect("validated names");
-        let prepared =
-            PreparedWorld::new(&scenario, scenario.seed).map_err(|source| PluginError::World {
+        let prepared = PreparedWorld::with_prior(&scenario, scenario.seed, method.prior())
+            .map_err(|source| PluginError::World {
                 name: scenario.name.clone(),
                 source,
             })?;

@@ -34,11 +34,44 @@ pub struct PreparedWorld {
 impl PreparedWorld {
     /// Build the world of `scenario` from `world_seed` and its return field.
     pub fn new(scenario: &Scenario, world_seed: u64) -> Result<Arc<Self>, GenerateError> {
+        Self::build(scenario, world_seed, None)
+    }
+
+    /// [`Self::new`], with `method`'s initial map computed alongside the return field (on
+    /// rayon's threads, on maps large enough for it to pay) and cached for the first mission
+    /// to take. The same world and the same map, bit for bit, as `new` then [`Self::prior`].
+    pub fn with_prior(
+        scenario: &Scenario,
+        world_seed: u64,
+        method: &dyn PriorMethod,
+    ) -> Result<Arc<Self>, GenerateError> {
+        Self::build(scenario, world_seed, Some(method))
+    }
+
+    fn build(
+        scenario: &Scenario,
+        world_seed: u64,
+        method: Option<&dyn PriorMethod>,
+    ) -> Result<Arc<Self>, GenerateError> {
         let params = Params::from_scenario(scenario);
         let world = build_world(scenario, world_seed)?;
-        let geodesic = (params.switches.return_path == ReturnPath::Geodesic)
-            .then(|| GeodesicField::new(&world, params.r_safe));
         let prehistory = prehistory(&world, &params, world_seed);
+        let field = || {
+            (params.switches.return_path == ReturnPath::Geodesic)
+                .then(|| GeodesicField::new(&world, params.r_safe))
+        };
+        let prior = || {
+            method.map(|m| {
+                let map = initial_log_map_from(&world, &prehistory.sightings, m, &params);
+                (m.name(), Arc::new(map))
+            })
+        };
+        let cells = world.width as usize * world.height as usize;
+        let (geodesic, prior) = if crate::maps::worth_threads(cells) {
+            rayon::join(field, prior)
+        } else {
+            (field(), prior())
+        };
         Ok(Arc::new(Self {
             scenario: scenario.clone(),
             params,
@@ -46,7 +79,7 @@ impl PreparedWorld {
             world,
             geodesic,
             prehistory,
-            priors: Mutex::new(Vec::new()),
+            priors: Mutex::new(prior.into_iter().collect()),
         }))
     }
 

@@ -119,7 +119,7 @@ pub fn run<'py>(
         Source::Json(_) => "scenario dict".into(),
     };
     let out = py.detach(|| {
-        let prepared = PreparedWorld::new(&s, s.seed)
+        let prepared = PreparedWorld::with_prior(&s, s.seed, m.prior())
             .map_err(|e| format!("{}: {e}", Path::new(&label).display()))?;
         Ok::<_, String>(run_mission(&prepared, &m, Recording::default()))
     });

@@ -66,6 +66,13 @@ pub struct StepResult {
     pub timed_out: bool,
 }
 
+/// A mission built for [`Sim::install`].
+pub struct Built {
+    driver: Driver,
+    seed: u64,
+    batch: (u64, u64),
+}
+
 /// One environment.
 pub struct Sim {
     pub cfg: SimConfig,
@@ -111,6 +118,26 @@ impl Sim {
         self.reset(world_seed(base, index))?;
         self.batch = Some((base, index));
         Ok(())
+    }
+
+    /// The mission of world `index` of the batch with base seed `base`, built apart (on another
+    /// thread, ahead of time) for [`Self::install`]: the same mission [`Self::reset_batch`]
+    /// builds.
+    pub fn build_batch(cfg: &SimConfig, base: u64, index: u64) -> Result<Built, String> {
+        let seed = world_seed(base, index);
+        Ok(Built {
+            driver: build(cfg, seed)?,
+            seed,
+            batch: (base, index),
+        })
+    }
+
+    /// Move onto a mission from [`Self::build_batch`].
+    pub fn install(&mut self, built: Built) {
+        self.driver = built.driver;
+        self.world_seed = built.seed;
+        self.batch = Some(built.batch);
+        self.mark();
     }
 
     fn mark(&mut self) {
@@ -226,8 +253,9 @@ fn removed_mass(prob: &ProbabilityMap) -> f64 {
 }
 
 fn build(cfg: &SimConfig, seed: u64) -> Result<Driver, String> {
-    let prepared: Arc<PreparedWorld> = PreparedWorld::new(&cfg.scenario, seed)
-        .map_err(|e| format!("scenario {:?}, world seed {seed}: {e}", cfg.scenario.name))?;
+    let prepared: Arc<PreparedWorld> =
+        PreparedWorld::with_prior(&cfg.scenario, seed, cfg.method.prior())
+            .map_err(|e| format!("scenario {:?}, world seed {seed}: {e}", cfg.scenario.name))?;
     let recording = Recording {
         steps: cfg.record,
         tracks: cfg.record,

@@ -137,7 +137,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         ))
     });
     super::claim_out(&dir, a.force)?;
-    let prepared = PreparedWorld::new(&scenario, scenario.seed)
+    let prepared = PreparedWorld::with_prior(&scenario, scenario.seed, method.prior())
         .map_err(|e| Failure::Input(format!("{}: {e}", a.scenario.display())))?;
     // The run's own initial map, held so that the mission copies it rather than taking it
     // (4 bytes a cell, copied in about a millisecond on the paper's map), and is not computed

@@ -392,9 +392,10 @@ pub fn run_batch_with(
             match &*held {
                 Some(p) => Ok(p.clone()),
                 // Prepared under the lock: a second task of this world waits for it.
-                None => PreparedWorld::new(&spec.scenario, world.seed).inspect(|p| {
-                    *held = Some(p.clone());
-                }),
+                None => PreparedWorld::with_prior(&spec.scenario, world.seed, method.prior())
+                    .inspect(|p| {
+                        *held = Some(p.clone());
+                    }),
             }
         };
         let prepared = match prepared {

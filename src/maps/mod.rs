@@ -22,3 +22,12 @@ pub use view::Maps;
 pub fn cell_index(width: u32, x: i32, y: i32) -> usize {
     y as usize * width as usize + x as usize
 }
+
+/// Whether work over a map of `cells` cells is split over rayon's threads (the current pool's,
+/// or the global one when called from outside a pool): from 64 Ki cells, below which handing
+/// the work over costs more than it saves. Only work whose result does not depend on the split
+/// is split (the initial map's bands and densities, the return field beside the initial map).
+#[inline]
+pub fn worth_threads(cells: usize) -> bool {
+    cells >= 1 << 16
+}

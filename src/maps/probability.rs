@@ -281,10 +281,21 @@ fn initial_log_map_in(
         return super::pages::filled(w as usize * h as usize, libm::log(n / cells) as f32);
     }
     // A plain loop (not an iterator adapter) so Density::new is inlined into the wide lanes.
-    let mut dens: Vec<Density> = Vec::new();
-    for o in sightings.iter().flatten() {
-        dens.push(Density::new(o.pos, method.covariance(o, p), w, h));
-    }
+    // Each density normalises itself over the map (a sum in a fixed order of its own), so
+    // they are built on rayon's threads on large maps, each in the wide lanes, in order.
+    let obs: Vec<&Observation> = sightings.iter().flatten().collect();
+    let density = |o: &&Observation| {
+        super::lanes::wide(
+            #[inline(always)]
+            || Density::new(o.pos, method.covariance(o, p), w, h),
+        )
+    };
+    let dens: Vec<Density> = if super::worth_threads(w as usize * h as usize) {
+        use rayon::prelude::*;
+        obs.par_iter().map(density).collect()
+    } else {
+        obs.iter().map(density).collect()
+    };
     let mut out = super::pages::filled(w as usize * h as usize, f32::NEG_INFINITY);
     if dens.is_empty() {
         return out;
@@ -311,9 +322,39 @@ fn initial_log_map_in(
     out
 }
 
-/// The log-sum-exp of eqs. (3)-(7) over `T` x `T` tiles (see [`initial_log_map_in`]).
+/// The log-sum-exp of eqs. (3)-(7) over `T` x `T` tiles (see [`initial_log_map_in`]), band by
+/// band of [`SUPER`] rows, on rayon's threads on large maps ([`super::worth_threads`]). The
+/// bands share nothing (each finds its own candidates), so every
+/// cell gets the same bits however the bands are spread over threads.
 #[inline(always)]
 fn tiled<const T: usize>(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut [f32]) {
+    let band = SUPER as usize * w as usize;
+    let one = |(i, rows): (usize, &mut [f32])| {
+        let sy = i as u32 * SUPER;
+        // Each band is compiled for the wide lanes again: a closure rayon calls is not inlined
+        // into the caller's wide function.
+        super::lanes::wide(
+            #[inline(always)]
+            || tiled_band::<T>(dens, w, (sy, (sy + SUPER).min(h)), log_n, rows),
+        );
+    };
+    if super::worth_threads(out.len()) {
+        use rayon::prelude::*;
+        out.par_chunks_mut(band).enumerate().for_each(one);
+    } else {
+        out.chunks_mut(band).enumerate().for_each(one);
+    }
+}
+
+/// Rows `sy..sy1` of [`tiled`] into `rows` (those rows of the map).
+#[inline(always)]
+fn tiled_band<const T: usize>(
+    dens: &[Density],
+    w: u32,
+    (sy, sy1): (u32, u32),
+    log_n: f64,
+    out: &mut [f32],
+) {
     let tile = T as u32;
     let wu = w as usize;
     let mut cand: Vec<&Density> = Vec::with_capacity(dens.len());
@@ -322,67 +363,64 @@ fn tiled<const T: usize>(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut
     let mut terms = vec![0.0f64; dens.len() * T];
     let mut counts: Vec<bool> = Vec::with_capacity(dens.len());
     let (mut max, mut sum) = ([0.0f64; T], [0.0f64; T]);
-    for sy in (0..h).step_by(SUPER as usize) {
-        let sy1 = (sy + SUPER).min(h);
-        for sx in (0..w).step_by(SUPER as usize) {
-            let sx1 = (sx + SUPER).min(w);
-            let all = dens.iter();
-            admit(all, (sx, sx1, sy, sy1), 2.0, &mut bounds, &mut cand);
-            for ty in (sy..sy1).step_by(T) {
-                let y1 = (ty + tile).min(sy1);
-                for tx in (sx..sx1).step_by(T) {
-                    let x1 = (tx + tile).min(sx1);
-                    let n = (x1 - tx) as usize;
-                    let block = cand.iter().copied();
-                    admit(block, (tx, x1, ty, y1), 1.0, &mut bounds, &mut active);
-                    for y in ty..y1 {
-                        let t = &mut terms[..active.len() * n];
-                        for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
-                            d.log_terms(tx, y, row);
+    for sx in (0..w).step_by(SUPER as usize) {
+        let sx1 = (sx + SUPER).min(w);
+        let all = dens.iter();
+        admit(all, (sx, sx1, sy, sy1), 2.0, &mut bounds, &mut cand);
+        for ty in (sy..sy1).step_by(T) {
+            let y1 = (ty + tile).min(sy1);
+            for tx in (sx..sx1).step_by(T) {
+                let x1 = (tx + tile).min(sx1);
+                let n = (x1 - tx) as usize;
+                let block = cand.iter().copied();
+                admit(block, (tx, x1, ty, y1), 1.0, &mut bounds, &mut active);
+                for y in ty..y1 {
+                    let t = &mut terms[..active.len() * n];
+                    for (d, row) in active.iter().zip(t.chunks_exact_mut(n)) {
+                        d.log_terms(tx, y, row);
+                    }
+                    let (max, sum) = (&mut max[..n], &mut sum[..n]);
+                    max.fill(f64::NEG_INFINITY);
+                    for row in t.chunks_exact(n) {
+                        for (m, v) in max.iter_mut().zip(row) {
+                            *m = m.max(*v);
                         }
-                        let (max, sum) = (&mut max[..n], &mut sum[..n]);
-                        max.fill(f64::NEG_INFINITY);
-                        for row in t.chunks_exact(n) {
-                            for (m, v) in max.iter_mut().zip(row) {
-                                *m = m.max(*v);
-                            }
+                    }
+                    // Which densities have a term within the cut-off somewhere in this row.
+                    counts.clear();
+                    counts.extend(t.chunks_exact(n).map(|row| {
+                        row.iter()
+                            .zip(max.iter())
+                            .fold(false, |any, (v, m)| any | (*v > *m - LSE_CUTOFF))
+                    }));
+                    let counting = counts.iter().filter(|&&c| c).count();
+                    let cells = &mut out[(y - sy) as usize * wu + tx as usize..][..n];
+                    if counting == 1 {
+                        // Each cell's largest term counts, so the one density that counts
+                        // holds every cell's maximum: each sum is 0 + e^0 = 1 (libm's exp(0)
+                        // is 1 exactly) and its ln is 0, which the general path below would
+                        // compute with an exp and an ln per cell.
+                        for (cell, m) in cells.iter_mut().zip(max.iter()) {
+                            *cell = (*m + 0.0 - log_n) as f32;
                         }
-                        // Which densities have a term within the cut-off somewhere in this row.
-                        counts.clear();
-                        counts.extend(t.chunks_exact(n).map(|row| {
-                            row.iter()
-                                .zip(max.iter())
-                                .fold(false, |any, (v, m)| any | (*v > *m - LSE_CUTOFF))
-                        }));
-                        let counting = counts.iter().filter(|&&c| c).count();
-                        let cells = &mut out[y as usize * wu + tx as usize..][..n];
-                        if counting == 1 {
-                            // Each cell's largest term counts, so the one density that counts
-                            // holds every cell's maximum: each sum is 0 + e^0 = 1 (libm's exp(0)
-                            // is 1 exactly) and its ln is 0, which the general path below would
-                            // compute with an exp and an ln per cell.
-                            for (cell, m) in cells.iter_mut().zip(max.iter()) {
-                                *cell = (*m + 0.0 - log_n) as f32;
-                            }
-                            continue;
+                        continue;
+                    }
+                    sum.fill(0.0);
+                    // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
+                    // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
+                    // A density whose every term in this row is skipped adds only +0s: its exps are
+                    // not computed at all (the tile's bounds admit densities up to a tile's spread
+                    // below the cut-off; per row, most of those fall out).
+                    for (row, _) in t.chunks_exact(n).zip(&counts).filter(|(_, c)| **c) {
+                        for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
+                            let e = exp::exp(*v - *m);
+                            *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
                         }
-                        sum.fill(0.0);
-                        // Branch-free so it runs in vector lanes: a skipped term adds +0, which leaves
-                        // the (non-negative) sum's bits unchanged, and exp::exp is libm's bit for bit.
-                        // A density whose every term in this row is skipped adds only +0s: its exps are
-                        // not computed at all (the tile's bounds admit densities up to a tile's spread
-                        // below the cut-off; per row, most of those fall out).
-                        for (row, _) in t.chunks_exact(n).zip(&counts).filter(|(_, c)| **c) {
-                            for ((s, m), v) in sum.iter_mut().zip(max.iter()).zip(row) {
-                                let e = exp::exp(*v - *m);
-                                *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
-                            }
-                        }
-                        // ln of the sums in vector lanes, libm's bit for bit (maps/ln.rs).
-                        super::ln::ln_in_place(sum);
-                        for ((cell, m), l) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
-                            *cell = (*m + *l - log_n) as f32;
-                        }
+                    }
+                    // ln of the sums in vector lanes, libm's bit for bit (maps/ln.rs).
+                    super::ln::ln_in_place(sum);
+                    for ((cell, m), l) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
+                        *cell = (*m + *l - log_n) as f32;
                     }
                 }
             }
@@ -834,6 +872,44 @@ mod tests {
                         .position(|(a, b)| a.to_bits() != b.to_bits());
                     assert_eq!(differ, None, "seed {seed}, {}, tiles {name}", method.name());
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_map_split_over_threads_is_the_direct_evaluation_bit_for_bit() {
+        // 320 x 240 is above worth_threads' size: four bands of 64 rows (the last 48 rows
+        // short), split over pools of 1 and 3 threads, and computed beside the return field
+        // by PreparedWorld::with_prior, each equal to the definition.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/small.ron");
+        let mut scenario = crate::scenario::load_scenario(std::path::Path::new(path)).unwrap();
+        scenario.map.width = 320;
+        scenario.map.height = 240;
+        assert!(super::super::worth_threads(320 * 240));
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        let (one, three) = (pool(1), pool(3));
+        let world = crate::prepared::PreparedWorld::new(&scenario, 4).unwrap();
+        for &method in crate::methods::METHODS {
+            let direct = direct_map(&world.world, method, &world.params);
+            let split = [
+                one.install(|| initial_log_map(&world.world, method, &world.params)),
+                three.install(|| initial_log_map(&world.world, method, &world.params)),
+                three.install(|| {
+                    let w = crate::prepared::PreparedWorld::with_prior(&scenario, 4, method);
+                    w.unwrap().take_prior(method)
+                }),
+            ];
+            for (i, map) in split.iter().enumerate() {
+                let differ = map
+                    .iter()
+                    .zip(&direct)
+                    .position(|(a, b)| a.to_bits() != b.to_bits());
+                assert_eq!(differ, None, "{}, way {i}", method.name());
             }
         }
     }
