@@ -5,12 +5,13 @@
 use crate::load::{self, value_error};
 use crate::obs::{self, CHANNELS, ObsConfig, STATE, STATE_LEN};
 use crate::runs::{output_dict, source};
-use crate::sim::{Rewards, Sim, SimConfig, StepResult};
+use crate::sim::{Built, Rewards, Sim, SimConfig, StepResult};
 use crate::workers::Workers;
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
+use std::collections::VecDeque;
 use swarmsearch::driver::Returns;
 use swarmsearch::planning::moves::NEIGHBOURS;
 
@@ -125,6 +126,16 @@ type ObsArrays<'py> = (
     Bound<'py, PyArrayDyn<f32>>,
     Bound<'py, PyArrayDyn<f32>>,
     Bound<'py, PyArrayDyn<i8>>,
+);
+
+/// One environment's part of a vectorised step: its mission, its observation buffers (maps,
+/// state, mask), its actions, and the world it resets onto instead, if any.
+type StepTask<'a> = (
+    (
+        (((&'a mut Sim, &'a mut [f32]), &'a mut [f32]), &'a mut [i8]),
+        &'a [i64],
+    ),
+    Option<Pending>,
 );
 
 /// Observation buffers for `envs` environments of `agents` agents.
@@ -364,11 +375,74 @@ pub struct VecEnv {
     sims: Vec<Sim>,
     workers: Workers,
     base: u64,
+    /// The batch's next unflown world, the next an ended mission resets onto.
     next_world: u64,
-    needs_reset: Vec<bool>,
+    /// Worlds `next_world ..` built ahead ([`AHEAD`] of them), on the builders' pool.
+    ahead: VecDeque<Pending>,
+    /// Per environment whose mission ended at the last step, the world it resets onto at this
+    /// one.
+    pending: Vec<Option<Pending>>,
+}
+
+/// Worlds a vectorised env builds ahead of the missions that will fly them.
+///
+/// Which world an ended mission resets onto is the batch's next unflown one, whichever
+/// environment it is, so the next worlds can be built before any mission ends: beside the
+/// steps, on the builders' pool, rather than inside the step that needs one, where it kept one
+/// thread busy (a paper-scale world costs about 20 ms, as much as 250 of its steps; a 40 x 40
+/// one 1 ms, 40 steps) while the others waited at the step's end. Each costs the memory of one
+/// more mission (about 20 MB on the paper's map).
+const AHEAD: u64 = 2;
+
+/// A world being built for a mission to fly.
+struct Pending {
+    index: u64,
+    /// (In a mutex only to make the environment `Sync`, as a Python class must be.)
+    built: std::sync::Mutex<std::sync::mpsc::Receiver<Result<Built, String>>>,
+}
+
+impl Pending {
+    /// Start building world `index` of the batch with base seed `base`.
+    fn start(workers: &Workers, cfg: &SimConfig, base: u64, index: u64) -> Self {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let cfg = cfg.clone();
+        workers.spawn(move || {
+            // The receiver is gone when the environment was reset or dropped meanwhile.
+            let _ = tx.send(Sim::build_batch(&cfg, base, index));
+        });
+        Self {
+            index,
+            built: std::sync::Mutex::new(rx),
+        }
+    }
+
+    /// The world, once built.
+    fn wait(self) -> Result<Built, String> {
+        let index = self.index;
+        self.built
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner())
+            .recv()
+            .map_err(|_| format!("world {index}: its build stopped"))?
+    }
 }
 
 impl VecEnv {
+    /// Start building worlds `next_world .. next_world + AHEAD` that are not yet started.
+    fn fill_ahead(&mut self) {
+        let cfg = &self.sims[0].cfg;
+        let from = self.ahead.back().map_or(self.next_world, |p| p.index + 1);
+        for index in from..self.next_world + AHEAD {
+            let p = Pending::start(&self.workers, cfg, self.base, index);
+            self.ahead.push_back(p);
+        }
+    }
+
+    fn building_ahead(mut self) -> Self {
+        self.fill_ahead();
+        self
+    }
+
     fn agents(&self) -> usize {
         self.sims[0].agents()
     }
@@ -425,7 +499,7 @@ impl VecEnv {
         let sims = py
             .detach(|| {
                 workers
-                    .run((0..num_envs as u64).collect(), |i| {
+                    .run_building((0..num_envs as u64).collect(), |i| {
                         let mut s = Sim::new(cfg.clone(), swarmsearch::seeds::world_seed(base, i))?;
                         s.batch = Some((base, i));
                         Ok(s)
@@ -439,8 +513,10 @@ impl VecEnv {
             workers,
             base,
             next_world: num_envs as u64,
-            needs_reset: vec![false; num_envs],
-        })
+            ahead: VecDeque::new(),
+            pending: (0..num_envs).map(|_| None).collect(),
+        }
+        .building_ahead())
     }
 
     /// Reset every environment onto the worlds of the batch with base seed `base`: environment
@@ -449,19 +525,21 @@ impl VecEnv {
     /// within a step).
     fn reset<'py>(&mut self, py: Python<'py>, base: u64) -> PyResult<ObsArrays<'py>> {
         let n = self.sims.len();
+        self.pending.fill_with(|| None);
+        self.ahead.clear();
         let sims = &mut self.sims;
         let workers = &self.workers;
         py.detach(|| {
             let tasks: Vec<_> = sims.iter_mut().enumerate().collect();
             workers
-                .run(tasks, |(i, s)| s.reset_batch(base, i as u64))
+                .run_building(tasks, |(i, s)| s.reset_batch(base, i as u64))
                 .into_iter()
                 .collect::<Result<(), String>>()
         })
         .map_err(value_error)?;
         self.base = base;
         self.next_world = n as u64;
-        self.needs_reset.fill(false);
+        self.fill_ahead();
         Ok(self.observe(py))
     }
 
@@ -521,15 +599,8 @@ impl VecEnv {
         let cfg = *self.cfg();
         let mut b = Buffers::new(n, a, &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
-        // World indices for the environments that reset now, in environment order.
-        let mut resets = vec![None; n];
-        for (i, r) in self.needs_reset.iter().enumerate() {
-            if *r {
-                resets[i] = Some(self.next_world);
-                self.next_world += 1;
-            }
-        }
-        let base = self.base;
+        let mut resets: Vec<Option<Pending>> = self.pending.iter_mut().map(Option::take).collect();
+        let was_reset: Vec<bool> = resets.iter().map(Option::is_some).collect();
         let sims = &mut self.sims;
         let workers = &self.workers;
         let results: Result<Vec<StepResult>, String> = py.detach(|| {
@@ -539,32 +610,38 @@ impl VecEnv {
                 .zip(b.state.chunks_mut(ls))
                 .zip(b.mask.chunks_mut(lk))
                 .zip(actions.chunks(a))
-                .zip(resets.iter())
+                .zip(resets.iter_mut().map(Option::take))
                 .collect();
-            workers
-                .run(tasks, |(((((s, m), st), k), act), reset)| {
-                    let r = match reset {
-                        Some(w) => {
-                            s.reset_batch(base, *w)?;
-                            StepResult {
-                                rewards: vec![0.0; a],
-                                terminated: vec![false; a],
-                                illegal: vec![false; a],
-                                ..Default::default()
-                            }
+            let one = |(((((s, m), st), k), act), reset): StepTask| {
+                let r = match reset {
+                    Some(pending) => {
+                        s.install(pending.wait()?);
+                        StepResult {
+                            rewards: vec![0.0; a],
+                            terminated: vec![false; a],
+                            illegal: vec![false; a],
+                            ..Default::default()
                         }
-                        None => s.step(act),
-                    };
-                    s.observe(m, st, k);
-                    Ok(r)
-                })
-                .into_iter()
-                .collect()
+                    }
+                    None => s.step(act),
+                };
+                s.observe(m, st, k);
+                Ok(r)
+            };
+            workers.run(tasks, one).into_iter().collect()
         });
         let results = results.map_err(value_error)?;
-        for (r, flag) in results.iter().zip(self.needs_reset.iter_mut()) {
-            *flag = r.ended;
+        // Each ended mission's next world, in environment order: the batch's next unflown one.
+        for (i, r) in results.iter().enumerate() {
+            if r.ended {
+                self.fill_ahead();
+                let next = self.ahead.pop_front();
+                debug_assert_eq!(next.as_ref().map(|p| p.index), Some(self.next_world));
+                self.pending[i] = next;
+                self.next_world += 1;
+            }
         }
+        self.fill_ahead();
         let flat = |f: &dyn Fn(&StepResult) -> Vec<bool>| -> Vec<bool> {
             results.iter().flat_map(f).collect()
         };
@@ -574,7 +651,6 @@ impl VecEnv {
         let illegal = flat(&|r| r.illegal.clone());
         let ended: Vec<bool> = results.iter().map(|r| r.ended).collect();
         let timed_out: Vec<bool> = results.iter().map(|r| r.timed_out).collect();
-        let was_reset: Vec<bool> = resets.iter().map(Option::is_some).collect();
         Ok((
             b.arrays(py, &[n, a], &cfg),
             array(py, &[n, a], rewards),

@@ -9,9 +9,16 @@ mod obs;
 mod render;
 mod runs;
 mod sim;
+mod spin_pool;
 mod workers;
 
 use pyo3::prelude::*;
+
+/// mimalloc for the extension's Rust allocations: a mission step allocates and frees small
+/// vectors by the dozen, and the vectorised env's threads do so at once; glibc's malloc took
+/// 12% of a 40 x 40 env's step and contends between threads (docs/PERFORMANCE.md).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 /// The names the package needs from the crate.
 #[pyfunction]

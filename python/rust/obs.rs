@@ -101,6 +101,8 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
     let offsets: Vec<i32> = (0..s)
         .map(|j| ((j as f64 - half) * stride).round() as i32)
         .collect();
+    // The on-map pixels of the crop, (pixel, cell), reused for every UAV.
+    let mut cells: Vec<(usize, usize)> = Vec::with_capacity(plane);
     for (i, u) in uavs.iter().enumerate() {
         let maps = &mut maps[i * per_uav..(i + 1) * per_uav];
         let here = centre(u.cell);
@@ -110,36 +112,48 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
             .iter()
             .filter(|o| !o.certainly_beyond(here, reach))
             .collect();
+        // Off the map: the floor, no pheromone, searched, obstacle; the UAV and target planes
+        // are drawn below.
+        maps[..plane].fill(cfg.log_floor);
+        maps[plane..2 * plane].fill(0.0);
+        maps[2 * plane..4 * plane].fill(1.0);
+        maps[4 * plane..].fill(0.0);
+        cells.clear();
         for (r, &oy) in offsets.iter().enumerate() {
             for (c, &ox) in offsets.iter().enumerate() {
                 let cell = u.cell + IVec2::new(ox, oy);
-                let px = r * s + c;
-                if !on_map(cell, w, h) {
-                    maps[px] = cfg.log_floor;
-                    maps[plane + px] = 0.0;
-                    maps[2 * plane + px] = 1.0;
-                    maps[3 * plane + px] = 1.0;
-                    continue;
+                if on_map(cell, w, h) {
+                    cells.push((r * s + c, cell_index(w, cell.x, cell.y)));
                 }
-                let idx = cell_index(w, cell.x, cell.y);
-                maps[px] = prob.log_p()[idx].clamp(cfg.log_floor, cfg.log_ceil);
-                maps[plane + px] = aco.get(cov, idx, k);
-                maps[2 * plane + px] = if cov.is_searched(idx) { 1.0 } else { 0.0 };
-                let q = centre(cell);
-                let clearance = near
-                    .iter()
-                    .map(|o| o.boundary_distance(q))
-                    .fold(f64::INFINITY, f64::min);
-                maps[3 * plane + px] = if clearance <= 0.0 {
-                    1.0
-                } else if clearance < p.r_safe {
-                    0.5
-                } else {
-                    0.0
-                };
-                maps[4 * plane + px] = 0.0;
-                maps[5 * plane + px] = 0.0;
             }
+        }
+        // One map at a time, in loops of loads alone: a crop's pixels lie a stride of cells
+        // apart, mostly a cache line each, and with many worlds stepped in turn those lines
+        // come from memory; a tight loop keeps many of them in flight at once.
+        let log_p = prob.log_p();
+        for &(px, idx) in &cells {
+            maps[px] = log_p[idx].clamp(cfg.log_floor, cfg.log_ceil);
+        }
+        for &(px, idx) in &cells {
+            maps[plane + px] = aco.get(cov, idx, k);
+        }
+        for &(px, idx) in &cells {
+            maps[2 * plane + px] = if cov.is_searched(idx) { 1.0 } else { 0.0 };
+        }
+        for &(px, _) in &cells {
+            let (r, c) = (px / s, px % s);
+            let q = centre(u.cell + IVec2::new(offsets[c], offsets[r]));
+            let clearance = near
+                .iter()
+                .map(|o| o.boundary_distance(q))
+                .fold(f64::INFINITY, f64::min);
+            maps[3 * plane + px] = if clearance <= 0.0 {
+                1.0
+            } else if clearance < p.r_safe {
+                0.5
+            } else {
+                0.0
+            };
         }
         let pixel = |q: DVec2| -> Option<usize> {
             let c = ((q.x - here.x) / stride + half).round();

@@ -175,6 +175,13 @@ def test_vector_env_matches_single_envs():
     assert info["was_reset"].all() and not r.any() and not (term | trunc).any()
     assert info["world_seed"].tolist() == [swarmsearch.world_seed(8, i) for i in range(n, 2 * n)]
     assert venv.observation_space.contains(o)
+    # Those worlds were built ahead, beside the steps: each is the mission a single env resets
+    # onto for that world, observation for observation.
+    for i, e in enumerate(singles):
+        so = e.reset(seed=8, options={"world": n + i})[0]
+        assert np.array_equal(so["map"], o["map"][i])
+        assert np.array_equal(so["state"], o["state"][i])
+        assert np.array_equal(so["action_mask"], o["action_mask"][i])
 
 
 def test_render_and_bad_arguments():
