@@ -240,7 +240,8 @@ def main() -> int:
         f"{a.seconds:g} s per cell after a warm-up of one episode per world, measured one "
         f"after another in one process "
         f"(`python python/bench/bench_envs.py`), Python {platform.python_version()}, "
-        f"{os.cpu_count()} cores, load average {load:.1f} when it ended.\n\n" + text
+        f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d')}, load average {load:.1f} when it "
+        f"ended.\n\n" + text
     )
     print(text)
     if a.json:

@@ -22,12 +22,15 @@ def cpu_per_world_step(sets: dict, worlds: int, steps: int, obs_size: int = 21) 
     env = _native.VecEnv(path, text, args, worlds, None, None, obs_size, 210.0, -30.0,
                          WEIGHTS, False, 1, 1)
     env.reset(1)
-    actions = np.random.default_rng(0).integers(0, 8, worlds * 4)
+    # Fresh random actions every step (one fixed action flies every UAV straight to the edge,
+    # where half its disc is off the map), drawn before the clock starts.
+    rng = np.random.default_rng(0)
     for _ in range(300):
-        env.step(actions)
+        env.step(rng.integers(0, 8, worlds * 4))
+    actions = [rng.integers(0, 8, worlds * 4) for _ in range(steps)]
     start = time.process_time()
-    for _ in range(steps):
-        env.step(actions)
+    for a in actions:
+        env.step(a)
     return (time.process_time() - start) / (steps * worlds) * 1e6
 
 
