@@ -8,7 +8,7 @@ use crate::runs::{output_dict, source};
 use crate::sim::{Built, Rewards, Sim, SimConfig, StepResult};
 use crate::workers::Workers;
 use numpy::ndarray::{Array, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::collections::VecDeque;
@@ -143,6 +143,50 @@ struct Buffers {
     maps: Vec<f32>,
     state: Vec<f32>,
     mask: Vec<i8>,
+}
+
+/// The observation arrays of a vectorised step, (env, agent, ...), created uninitialised in
+/// NumPy's memory (`np.empty`): zeroing them first (0.7 MB a step for 16 worlds of the default
+/// observation) was a tenth of a 40 x 40 step, on the calling thread alone. Every element is
+/// written by [`obs::observe`] (each plane of the crop, every state entry, the whole mask)
+/// before Python can see them; a step that fails drops them unseen.
+struct VecArrays<'py> {
+    maps: Bound<'py, PyArrayDyn<f32>>,
+    state: Bound<'py, PyArrayDyn<f32>>,
+    mask: Bound<'py, PyArrayDyn<i8>>,
+}
+
+impl<'py> VecArrays<'py> {
+    fn new(py: Python<'py>, envs: usize, agents: usize, cfg: &ObsConfig) -> Self {
+        let shape = |tail: &[usize]| IxDyn(&[&[envs, agents][..], tail].concat());
+        // SAFETY: see the type's docs: no element is read before it is written.
+        unsafe {
+            Self {
+                maps: PyArrayDyn::new(py, shape(&[CHANNELS.len(), cfg.size, cfg.size]), false),
+                state: PyArrayDyn::new(py, shape(&[STATE_LEN]), false),
+                mask: PyArrayDyn::new(py, shape(&[NEIGHBOURS.len()]), false),
+            }
+        }
+    }
+
+    /// The three buffers, for [`obs::observe`] to fill.
+    fn slices(&mut self) -> (&mut [f32], &mut [f32], &mut [i8]) {
+        // SAFETY: the arrays were created above and have not been handed to Python: these are
+        // the only references to their memory, and they are C-contiguous.
+        unsafe {
+            (
+                self.maps.as_slice_mut().expect("a new array is contiguous"),
+                self.state
+                    .as_slice_mut()
+                    .expect("a new array is contiguous"),
+                self.mask.as_slice_mut().expect("a new array is contiguous"),
+            )
+        }
+    }
+
+    fn arrays(self) -> ObsArrays<'py> {
+        (self.maps, self.state, self.mask)
+    }
 }
 
 impl Buffers {
@@ -547,20 +591,21 @@ impl VecEnv {
     fn observe<'py>(&self, py: Python<'py>) -> ObsArrays<'py> {
         let (n, a) = (self.sims.len(), self.agents());
         let cfg = *self.cfg();
-        let mut b = Buffers::new(n, a, &cfg);
+        let mut b = VecArrays::new(py, n, a, &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
+        let (maps, state, mask) = b.slices();
         let sims = &self.sims;
         let workers = &self.workers;
         py.detach(|| {
             let tasks: Vec<_> = sims
                 .iter()
-                .zip(b.maps.chunks_mut(lm))
-                .zip(b.state.chunks_mut(ls))
-                .zip(b.mask.chunks_mut(lk))
+                .zip(maps.chunks_mut(lm))
+                .zip(state.chunks_mut(ls))
+                .zip(mask.chunks_mut(lk))
                 .collect();
             workers.run(tasks, |(((s, m), st), k)| s.observe(m, st, k));
         });
-        b.arrays(py, &[n, a], &cfg)
+        b.arrays()
     }
 
     /// Step every environment with `actions` (env, agent). An environment whose mission ended
@@ -597,8 +642,9 @@ impl VecEnv {
         }
         let actions = actions.to_vec();
         let cfg = *self.cfg();
-        let mut b = Buffers::new(n, a, &cfg);
+        let mut b = VecArrays::new(py, n, a, &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
+        let (maps, state, mask) = b.slices();
         let mut resets: Vec<Option<Pending>> = self.pending.iter_mut().map(Option::take).collect();
         let was_reset: Vec<bool> = resets.iter().map(Option::is_some).collect();
         let sims = &mut self.sims;
@@ -606,9 +652,9 @@ impl VecEnv {
         let results: Result<Vec<StepResult>, String> = py.detach(|| {
             let tasks: Vec<_> = sims
                 .iter_mut()
-                .zip(b.maps.chunks_mut(lm))
-                .zip(b.state.chunks_mut(ls))
-                .zip(b.mask.chunks_mut(lk))
+                .zip(maps.chunks_mut(lm))
+                .zip(state.chunks_mut(ls))
+                .zip(mask.chunks_mut(lk))
                 .zip(actions.chunks(a))
                 .zip(resets.iter_mut().map(Option::take))
                 .collect();
@@ -652,7 +698,7 @@ impl VecEnv {
         let ended: Vec<bool> = results.iter().map(|r| r.ended).collect();
         let timed_out: Vec<bool> = results.iter().map(|r| r.timed_out).collect();
         Ok((
-            b.arrays(py, &[n, a], &cfg),
+            b.arrays(),
             array(py, &[n, a], rewards),
             array(py, &[n], team),
             array(py, &[n, a], terminated),
