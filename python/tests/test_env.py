@@ -184,6 +184,23 @@ def test_vector_env_matches_single_envs():
         assert np.array_equal(so["action_mask"], o["action_mask"][i])
 
 
+def test_vector_env_is_the_same_on_any_thread_count():
+    # Through three autoresets each (max_steps=50): the worlds built ahead, the spinning helpers
+    # and the work-stealing change no observation, reward or world.
+    runs = []
+    for threads in (1, 2, 3):
+        venv = SwarmSearchVectorEnv(num_envs=3, scenario="small", threads=threads, max_steps=50)
+        obs, info = venv.reset(seed=8)
+        trace = [obs["map"].copy(), info["world_seed"].copy()]
+        for _ in range(160):
+            obs, r, term, trunc, info = venv.step(venv.expert_actions())
+            trace += [obs["map"].copy(), obs["state"].copy(), r.copy(), info["world_seed"].copy()]
+        runs.append(trace)
+    assert info["world_seed"].tolist() == [swarmsearch.world_seed(8, i) for i in (9, 10, 11)]
+    for other in runs[1:]:
+        assert all(np.array_equal(a, b) for a, b in zip(runs[0], other))
+
+
 def test_render_and_bad_arguments():
     env = parallel_env("small", render_mode="rgb_array", render_size=100)
     env.reset(seed=0)
