@@ -108,6 +108,19 @@ impl Driver {
         &self.world
     }
 
+    /// Whether the sensing system asks for its disc rows' cache lines ahead
+    /// ([`crate::maps::prefetch::PrefetchRows`]): for drivers stepped many in turn on one
+    /// thread. No value changes.
+    pub fn prefetch_rows(&mut self, on: bool) {
+        if on {
+            self.world
+                .insert_resource(crate::maps::prefetch::PrefetchRows);
+        } else {
+            self.world
+                .remove_resource::<crate::maps::prefetch::PrefetchRows>();
+        }
+    }
+
     /// The method flown.
     pub fn method(&self) -> &Method {
         &self.method

@@ -161,3 +161,33 @@ fn drivers_step_on_other_threads() {
         assert_eq!(out.record.tracks, whole.record.tracks);
     }
 }
+
+#[test]
+fn asking_for_disc_rows_ahead_changes_no_value() {
+    // 320 x 256 cells is above the size from which the sensing system prefetches its rows.
+    let mut scenario = small();
+    scenario.map.width = 320;
+    scenario.map.height = 256;
+    let prepared = PreparedWorld::new(&scenario, 5).unwrap();
+    let method = Method::parse("mtpm", "aco_apf").unwrap();
+    let whole = run_mission(&prepared, &method, Recording::default());
+    let mut d = Driver::new(prepared, &method, Recording::default(), Returns::BuiltIn);
+    d.prefetch_rows(true);
+    assert!(
+        d.world()
+            .contains_resource::<swarmsearch::maps::prefetch::PrefetchRows>()
+    );
+    let driven = fly(d, |d| d.planner_moves());
+    assert!(whole.summary.steps > 100, "a mission long enough to search");
+    assert_eq!(driven.record.tracks, whole.record.tracks);
+    assert_eq!(driven.record.steps, whole.record.steps);
+    assert_eq!(driven.summary.captured, whole.summary.captured);
+    assert_eq!(
+        driven.summary.coverage.to_bits(),
+        whole.summary.coverage.to_bits()
+    );
+    assert_eq!(
+        driven.summary.tpm_search_rate.to_bits(),
+        whole.summary.tpm_search_rate.to_bits()
+    );
+}

@@ -46,6 +46,12 @@ impl CoverageMap {
         self.last[i] as u32
     }
 
+    /// Every cell's last search step (0: never), row-major: for readers that fetch many cells
+    /// (the Python package's observation crop prefetches their lines).
+    pub fn steps(&self) -> &[i32] {
+        &self.last
+    }
+
     /// Whether cell `i` is searched.
     #[inline]
     pub fn is_searched(&self, i: usize) -> bool {

@@ -8,6 +8,7 @@ pub mod lanes;
 pub mod ln;
 pub mod pages;
 pub mod pheromone;
+pub mod prefetch;
 pub mod probability;
 pub mod view;
 
@@ -25,9 +26,29 @@ pub fn cell_index(width: u32, x: i32, y: i32) -> usize {
 
 /// Whether work over a map of `cells` cells is split over rayon's threads (the current pool's,
 /// or the global one when called from outside a pool): from 64 Ki cells, below which handing
-/// the work over costs more than it saves. Only work whose result does not depend on the split
-/// is split (the initial map's bands and densities, the return field beside the initial map).
+/// the work over costs more than it saves, and never inside [`on_this_thread`]. Only work whose
+/// result does not depend on the split is split (the initial map's bands and densities, the
+/// return field beside the initial map).
 #[inline]
 pub fn worth_threads(cells: usize) -> bool {
-    cells >= 1 << 16
+    cells >= 1 << 16 && !ONE_THREAD.get()
+}
+
+std::thread_local! {
+    static ONE_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Run `f` with the work [`worth_threads`] would split kept on the calling thread, for callers
+/// that schedule their own threads: the Python package's vectorised environment builds worlds
+/// on a stepping thread between steps, where rayon's threads would be runnable beside the
+/// other stepping threads and preempt them. The results are the same bits either way.
+pub fn on_this_thread<R>(f: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            ONE_THREAD.set(self.0);
+        }
+    }
+    let _restore = Restore(ONE_THREAD.replace(true));
+    f()
 }

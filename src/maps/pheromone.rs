@@ -39,6 +39,13 @@ impl PheromoneMap {
         (self.value[i] + self.rise * steps).min(self.max)
     }
 
+    /// Every cell's value as of its last search, row-major, before the rise since
+    /// ([`Self::get`] adds it): for readers that fetch many cells (the Python package's
+    /// observation crop prefetches their lines).
+    pub fn stored(&self) -> &[f32] {
+        &self.value
+    }
+
     /// Search cells `start .. start + n` at step `k >= 1`: multiply them by `factors` (eq. 9),
     /// clamped to aco_min, and record the search in `cov` (their step becomes `k`; those never
     /// searched before are counted).

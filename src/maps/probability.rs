@@ -880,7 +880,8 @@ mod tests {
     fn a_map_split_over_threads_is_the_direct_evaluation_bit_for_bit() {
         // 320 x 240 is above worth_threads' size: four bands of 64 rows (the last 48 rows
         // short), split over pools of 1 and 3 threads, and computed beside the return field
-        // by PreparedWorld::with_prior, each equal to the definition.
+        // by PreparedWorld::with_prior, split or kept on one thread (on_this_thread), each
+        // equal to the definition.
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/small.ron");
         let mut scenario = crate::scenario::load_scenario(std::path::Path::new(path)).unwrap();
         scenario.map.width = 320;
@@ -903,7 +904,18 @@ mod tests {
                     let w = crate::prepared::PreparedWorld::with_prior(&scenario, 4, method);
                     w.unwrap().take_prior(method)
                 }),
+                three.install(|| {
+                    super::super::on_this_thread(|| {
+                        assert!(!super::super::worth_threads(320 * 240));
+                        let w = crate::prepared::PreparedWorld::with_prior(&scenario, 4, method);
+                        w.unwrap().take_prior(method)
+                    })
+                }),
             ];
+            assert!(
+                super::super::worth_threads(320 * 240),
+                "restored after on_this_thread"
+            );
             for (i, map) in split.iter().enumerate() {
                 let differ = map
                     .iter()

@@ -12,6 +12,7 @@
 use crate::agents::{Target, TargetId, Uav, UavId};
 use crate::knowledge::contact::{self, Contact};
 use crate::knowledge::{DiscLog, Knowledge, LocalMaps, SwarmKnowledge};
+use crate::maps::prefetch::PrefetchRows;
 use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::mission::Mission;
 use crate::planning::moves::centre;
@@ -37,7 +38,7 @@ pub struct Sighting {
 pub fn sense(
     mission: Res<Mission>,
     p: Res<Params>,
-    kernel: Res<SensorKernel>,
+    (kernel, rows_ahead): (Res<SensorKernel>, Option<Res<PrefetchRows>>),
     mut prob: ResMut<ProbabilityMap>,
     mut aco: ResMut<PheromoneMap>,
     mut cov: ResMut<CoverageMap>,
@@ -79,7 +80,15 @@ pub fn sense(
         if !uav.mode.flying() {
             continue;
         }
-        sense_disc(&kernel, p.width, p.height, (prob, aco, cov), uav.cell, k);
+        sense_disc_with(
+            &kernel,
+            p.width,
+            p.height,
+            (prob, aco, cov),
+            uav.cell,
+            k,
+            rows_ahead.is_some(),
+        );
         let holder = know.holder_of(id.0);
         if let (Some(local), Some(log)) = (local.as_deref_mut(), log.as_deref_mut()) {
             let m = &mut local.maps[id.0 as usize];
@@ -299,6 +308,13 @@ pub fn update_holder(
     }
 }
 
+/// Disc rows between the row being searched and the row whose cache lines are asked for.
+const AHEAD: usize = 4;
+
+/// Maps from this many cells ask for their disc rows ahead: a smaller map's three arrays
+/// (12 bytes a cell) stay in the caches.
+const PREFETCH_CELLS: usize = 1 << 16;
+
 /// One UAV's disc at `cell` in step `k >= 1`: the search update of P and eq. (9) on Aco over
 /// every on-map cell within R_uav, and those cells marked searched at step `k`. Runs in the
 /// widest vector lanes the CPU has (`maps::lanes`); `benches/mission.rs` measures this very
@@ -308,14 +324,30 @@ pub fn sense_disc(
     kernel: &SensorKernel,
     width: u32,
     height: u32,
+    maps: (&mut ProbabilityMap, &mut PheromoneMap, &mut CoverageMap),
+    cell: IVec2,
+    k: u32,
+) {
+    sense_disc_with(kernel, width, height, maps, cell, k, false);
+}
+
+/// [`sense_disc`], asking for each row's cache lines [`AHEAD`] rows ahead when `rows_ahead`
+/// and the map has at least [`PREFETCH_CELLS`] cells ([`PrefetchRows`]): the same values.
+#[inline(always)]
+pub fn sense_disc_with(
+    kernel: &SensorKernel,
+    width: u32,
+    height: u32,
     (prob, aco, cov): (&mut ProbabilityMap, &mut PheromoneMap, &mut CoverageMap),
     cell: IVec2,
     k: u32,
+    rows_ahead: bool,
 ) {
     assert!(
         k >= 1,
         "sensing happens from step 1 (0 means never searched)"
     );
+    let prefetch = rows_ahead && width as usize * height as usize >= PREFETCH_CELLS;
     crate::maps::lanes::wide(
         #[inline(always)]
         || {
@@ -327,6 +359,13 @@ pub fn sense_disc(
                 #[inline(always)]
                 |base, x0, k0, n| {
                     let start = base + x0;
+                    // The row AHEAD rows on, about as wide (maps/prefetch.rs).
+                    if prefetch {
+                        let ahead = start + AHEAD * width as usize;
+                        crate::maps::prefetch::span(prob.log_p(), ahead, n);
+                        crate::maps::prefetch::span(aco.stored(), ahead, n);
+                        crate::maps::prefetch::span(cov.steps(), ahead, n);
+                    }
                     // The running r_TPM sum's loss reads ln P before the search; the search's
                     // ln P += ln f then runs in the pheromone's loop, which also writes the
                     // cells' search step and counts the first searches: one loop per disc row.
