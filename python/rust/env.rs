@@ -6,7 +6,7 @@ use crate::load::{self, value_error};
 use crate::obs::{self, CHANNELS, ObsConfig, STATE, STATE_LEN};
 use crate::runs::{output_dict, source};
 use crate::sim::{Built, Rewards, Sim, SimConfig, StepResult};
-use crate::workers::Workers;
+use crate::workers::{Deferred, Workers};
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -70,6 +70,7 @@ fn config(
             view,
             log_floor,
             log_ceil,
+            prefetch: false,
         },
         rewards: Rewards {
             capture,
@@ -431,9 +432,9 @@ pub struct VecEnv {
 /// Worlds a vectorised env builds ahead of the missions that will fly them.
 ///
 /// Which world an ended mission resets onto is the batch's next unflown one, whichever
-/// environment it is, so the next worlds can be built before any mission ends: beside the
-/// steps, on the builders' pool, rather than inside the step that needs one, where it kept one
-/// thread busy (a paper-scale world costs about 20 ms, as much as 250 of its steps; a 40 x 40
+/// environment it is, so the next worlds can be built before any mission ends: by the helper
+/// threads between steps ([`Workers::defer`]), rather than inside the step that needs one, where
+/// it kept one thread busy (a paper-scale world costs about 20 ms, as much as 250 of its steps; a 40 x 40
 /// one 1 ms, 40 steps) while the others waited at the step's end. Each costs the memory of one
 /// more mission (about 18 MB on the paper's map, measured).
 const AHEAD: u64 = 2;
@@ -442,32 +443,28 @@ const AHEAD: u64 = 2;
 struct Pending {
     index: u64,
     /// (In a mutex only to make the environment `Sync`, as a Python class must be.)
-    built: std::sync::Mutex<std::sync::mpsc::Receiver<Result<Built, String>>>,
+    built: std::sync::Mutex<Deferred<Result<Built, String>>>,
 }
 
 impl Pending {
     /// Start building world `index` of the batch with base seed `base`.
     fn start(workers: &Workers, cfg: &SimConfig, base: u64, index: u64) -> Self {
-        let (tx, rx) = std::sync::mpsc::channel();
         let cfg = cfg.clone();
-        workers.spawn(move || {
-            // The receiver is gone when the environment was reset or dropped meanwhile.
-            let _ = tx.send(Sim::build_batch(&cfg, base, index));
-        });
+        let built = workers.defer(move || Sim::build_batch(&cfg, base, index));
         Self {
             index,
-            built: std::sync::Mutex::new(rx),
+            built: std::sync::Mutex::new(built),
         }
     }
 
-    /// The world, once built.
+    /// The world, once built (here, if no helper has started it).
     fn wait(self) -> Result<Built, String> {
         let index = self.index;
         self.built
             .into_inner()
             .unwrap_or_else(|e| e.into_inner())
-            .recv()
-            .map_err(|_| format!("world {index}: its build stopped"))?
+            .wait()
+            .map_err(|_| format!("world {index}: its build panicked"))?
     }
 }
 
@@ -538,6 +535,8 @@ impl VecEnv {
                 .map(|n| n.get())
                 .unwrap_or(1)
         });
+        let mut cfg = cfg;
+        cfg.obs.prefetch = num_envs > threads;
         let workers = Workers::new(threads).map_err(value_error)?;
         let base = seed.unwrap_or(cfg.scenario.seed);
         let sims = py

@@ -6,7 +6,7 @@
 use glam::{DVec2, IVec2};
 use swarmsearch::agents::UavMode;
 use swarmsearch::driver::Driver;
-use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, cell_index};
+use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, cell_index, prefetch};
 use swarmsearch::mission::Mission;
 use swarmsearch::planning::constraints::CandidateSet;
 use swarmsearch::planning::moves::{NEIGHBOURS, centre, on_map};
@@ -56,6 +56,11 @@ pub struct ObsConfig {
     pub log_floor: f32,
     /// Upper bound of the log_p channel (ln of the number of targets, plus one).
     pub log_ceil: f32,
+    /// Whether to ask for every crop's cache lines before reading them (and, for the mission,
+    /// its disc rows' ahead: `Driver::prefetch_rows`): for a vectorised env that steps more
+    /// worlds than threads, whose lines are gone from the caches by a world's next step (a
+    /// single env's are mostly still there, and the requests cost it time).
+    pub prefetch: bool,
 }
 
 /// Lengths of the flat observation buffers of `uavs` UAVs: maps (uav, channel, y, x), state
@@ -101,8 +106,32 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
     let offsets: Vec<i32> = (0..s)
         .map(|j| ((j as f64 - half) * stride).round() as i32)
         .collect();
-    // The on-map pixels of the crop, (pixel, cell), reused for every UAV.
-    let mut cells: Vec<(usize, usize)> = Vec::with_capacity(plane);
+    // The on-map pixels of each UAV's crop, (pixel, cell), every UAV's in one list.
+    let mut cells: Vec<(usize, usize)> = Vec::with_capacity(n * plane);
+    let mut spans = Vec::with_capacity(n);
+    for u in &uavs {
+        let start = cells.len();
+        for (r, &oy) in offsets.iter().enumerate() {
+            for (c, &ox) in offsets.iter().enumerate() {
+                let cell = u.cell + IVec2::new(ox, oy);
+                if on_map(cell, w, h) {
+                    cells.push((r * s + c, cell_index(w, cell.x, cell.y)));
+                }
+            }
+        }
+        spans.push(start..cells.len());
+    }
+    // A crop's pixels lie a stride of cells apart, mostly a cache line each, and with many
+    // worlds stepped in turn those lines come from memory: every line of every UAV's crop is
+    // asked for first, so that they are fetched together rather than a few at a time.
+    let (log_p, stored, steps) = (prob.log_p(), aco.stored(), cov.steps());
+    if cfg.prefetch {
+        for &(_, idx) in &cells {
+            prefetch::cell(log_p, idx);
+            prefetch::cell(stored, idx);
+            prefetch::cell(steps, idx);
+        }
+    }
     for (i, u) in uavs.iter().enumerate() {
         let maps = &mut maps[i * per_uav..(i + 1) * per_uav];
         let here = centre(u.cell);
@@ -118,33 +147,25 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
         maps[plane..2 * plane].fill(0.0);
         maps[2 * plane..4 * plane].fill(1.0);
         maps[4 * plane..].fill(0.0);
-        cells.clear();
-        for (r, &oy) in offsets.iter().enumerate() {
-            for (c, &ox) in offsets.iter().enumerate() {
-                let cell = u.cell + IVec2::new(ox, oy);
-                if on_map(cell, w, h) {
-                    cells.push((r * s + c, cell_index(w, cell.x, cell.y)));
-                }
-            }
-        }
-        // One map at a time, in loops of loads alone: a crop's pixels lie a stride of cells
-        // apart, mostly a cache line each, and with many worlds stepped in turn those lines
-        // come from memory; a tight loop keeps many of them in flight at once.
-        let log_p = prob.log_p();
-        for &(px, idx) in &cells {
+        let cells = &cells[spans[i].clone()];
+        // One map at a time, in loops of loads alone.
+        for &(px, idx) in cells {
             maps[px] = log_p[idx].clamp(cfg.log_floor, cfg.log_ceil);
         }
-        for &(px, idx) in &cells {
+        for &(px, idx) in cells {
             maps[plane + px] = aco.get(cov, idx, k);
         }
-        for &(px, idx) in &cells {
+        for &(px, idx) in cells {
             maps[2 * plane + px] = if cov.is_searched(idx) { 1.0 } else { 0.0 };
         }
-        for &(px, _) in &cells {
+        for &(px, _) in cells {
             let (r, c) = (px / s, px % s);
             let q = centre(u.cell + IVec2::new(offsets[c], offsets[r]));
+            // An obstacle certainly more than R_safe from the pixel cannot change its class
+            // (its distance is above R_safe, as the minimum's would have to be): no square root.
             let clearance = near
                 .iter()
+                .filter(|o| !o.certainly_beyond(q, p.r_safe))
                 .map(|o| o.boundary_distance(q))
                 .fold(f64::INFINITY, f64::min);
             maps[3 * plane + px] = if clearance <= 0.0 {

@@ -261,5 +261,7 @@ fn build(cfg: &SimConfig, seed: u64) -> Result<Driver, String> {
         tracks: cfg.record,
         search_rate_each_step: cfg.record || cfg.rewards.search != 0.0,
     };
-    Ok(Driver::new(prepared, &cfg.method, recording, cfg.returns))
+    let mut driver = Driver::new(prepared, &cfg.method, recording, cfg.returns);
+    driver.prefetch_rows(cfg.obs.prefetch);
+    Ok(driver)
 }

@@ -7,19 +7,23 @@
 //! schedule leaves its share to the others. The calling thread works instead of waiting (one
 //! thread fewer to wake per step), and the helpers spin between steps ([`SpinPool`]).
 //!
-//! Worlds are built on a second pool of `threads` threads ("builders"): those of a reset, all
-//! at once ([`Workers::run_building`]), and the worlds built ahead of the missions that will fly
-//! them ([`Workers::spawn`], see `env.rs`). There a world's initial map and return field are
+//! The worlds of a reset are built all at once on a second pool of `threads` threads
+//! ("builders", [`Workers::run_building`]), where a world's initial map and return field are
 //! themselves split over the builders left idle (rayon's nested parallelism, which a task on
-//! the calling thread would send to rayon's global pool).
+//! the calling thread would send to rayon's global pool). The worlds built ahead of the
+//! missions that will fly them ([`Workers::defer`], see `env.rs`) are built by the helpers
+//! between steps instead, each on one thread, or by the step that needs one first: threads of
+//! their own would be runnable beside the stepping threads, and a stepping thread preempted in
+//! the middle of a world kept the others spinning at the step's end.
 //!
 //! Which thread runs a task changes no result: the tasks share nothing, and the only work split
 //! inside one is split where the result does not depend on the split.
 
 use crate::spin_pool::SpinPool;
 use rayon::prelude::*;
-use std::sync::Mutex;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
 
 /// The threads of a vectorised environment.
 pub struct Workers {
@@ -93,13 +97,26 @@ impl Workers {
             .collect()
     }
 
-    /// Run `f` on the builders' pool, returning at once (at once on this thread, for one
-    /// thread): for worlds built ahead of the step that needs them.
-    pub fn spawn(&self, f: impl FnOnce() + Send + 'static) {
-        match &self.builders {
-            Some(pool) => pool.spawn(f),
-            None => f(),
+    /// `f`, to be run on one thread by the first helper free between steps, or by the first
+    /// caller of [`Deferred::wait`] if no helper has started it (with one thread, always the
+    /// latter): for worlds built ahead of the step that needs them. Work inside `f` that
+    /// rayon would split stays on its thread ([`swarmsearch::maps::on_this_thread`]).
+    pub fn defer<R: Send + 'static>(&self, f: impl FnOnce() -> R + Send + 'static) -> Deferred<R> {
+        let work = Arc::new(Work {
+            job: Mutex::new(Some(Box::new(f))),
+            out: Mutex::new(None),
+            ready: Condvar::new(),
+        });
+        if let Some(pool) = &self.helpers {
+            // A weak handle: work dropped unstarted (its environment reset) is not run.
+            let weak = Arc::downgrade(&work);
+            pool.idle(Box::new(move || {
+                if let Some(work) = weak.upgrade() {
+                    work.run();
+                }
+            }));
         }
+        Deferred(work)
     }
 
     /// [`Self::run`] for calls that build worlds: every task on the builders' pool, the work
@@ -112,6 +129,46 @@ impl Workers {
         match &self.builders {
             Some(pool) => pool.install(|| tasks.into_par_iter().with_max_len(1).map(f).collect()),
             None => tasks.into_iter().map(f).collect(),
+        }
+    }
+}
+
+/// Work from [`Workers::defer`].
+pub struct Deferred<R>(Arc<Work<R>>);
+
+type Once<R> = Box<dyn FnOnce() -> R + Send>;
+
+struct Work<R> {
+    /// The work, until a thread takes it.
+    job: Mutex<Option<Once<R>>>,
+    /// Its outcome, once done (`Err`: it panicked).
+    out: Mutex<Option<std::thread::Result<R>>>,
+    ready: Condvar,
+}
+
+impl<R> Work<R> {
+    /// Do the work here unless a thread has taken it.
+    fn run(&self) {
+        let job = self.job.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(f) = job {
+            let r = catch_unwind(AssertUnwindSafe(|| swarmsearch::maps::on_this_thread(f)));
+            *self.out.lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            self.ready.notify_all();
+        }
+    }
+}
+
+impl<R> Deferred<R> {
+    /// The outcome: the work is done here if no thread has started it, else waited for.
+    /// `Err` when it panicked.
+    pub fn wait(self) -> std::thread::Result<R> {
+        self.0.run();
+        let mut out = self.0.out.lock().unwrap_or_else(|e| e.into_inner());
+        loop {
+            if let Some(r) = out.take() {
+                return r;
+            }
+            out = self.0.ready.wait(out).unwrap_or_else(|e| e.into_inner());
         }
     }
 }
