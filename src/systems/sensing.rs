@@ -331,8 +331,8 @@ pub fn sense_disc(
     sense_disc_with(kernel, width, height, maps, cell, k, false);
 }
 
-/// [`sense_disc`], asking for each row's cache lines [`AHEAD`] rows ahead when `rows_ahead`
-/// and the map has at least [`PREFETCH_CELLS`] cells ([`PrefetchRows`]): the same values.
+/// [`sense_disc`], asking for each row's cache lines a few rows ahead when `rows_ahead`
+/// and the map has at least 64 Ki cells ([`PrefetchRows`]): the same values.
 #[inline(always)]
 pub fn sense_disc_with(
     kernel: &SensorKernel,
