@@ -107,6 +107,47 @@ impl OutDir {
     }
 }
 
+/// Remove the staging directories of `dir` ([`staging`]) that processes no longer running
+/// left behind (a run interrupted while it wrote one). Those of running processes, and any
+/// other file, are left; errors are ignored. Only on Unix, where a process can be asked
+/// whether it runs.
+pub fn sweep_stale_stages(dir: &Path) {
+    #[cfg(unix)]
+    {
+        let Some(name) = dir.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+            return;
+        };
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let prefix = format!(".{name}.partial-");
+        let Ok(entries) = std::fs::read_dir(&parent) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let file = e.file_name().to_string_lossy().into_owned();
+            let Some(pid) = file
+                .strip_prefix(&prefix)
+                .and_then(|p| p.parse::<libc::pid_t>().ok())
+            else {
+                continue;
+            };
+            if pid as u32 == std::process::id() || pid <= 0 || !e.path().is_dir() {
+                continue;
+            }
+            // SAFETY: signal 0 sends nothing; it only asks whether `pid` exists.
+            let gone = unsafe { libc::kill(pid, 0) } != 0
+                && io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+            if gone {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+}
+
 /// A temporary sibling of `dir`, for building it before it is moved into place.
 pub fn staging(dir: &Path) -> PathBuf {
     let name = dir
@@ -288,6 +329,11 @@ pub fn write_run_dir(
 
 /// Write a method's initial log-probability map as raw little-endian f32 (`y * width + x`).
 pub fn write_prior(dir: &Path, method: &str, log_p: &[f32]) -> Result<(), OutputError> {
-    let bytes: Vec<u8> = log_p.iter().flat_map(|v| v.to_le_bytes()).collect();
+    // Sized up front (a flat_map's collect grows its buffer step by step: 4 MB on the paper's
+    // map).
+    let mut bytes = Vec::with_capacity(log_p.len() * 4);
+    for v in log_p {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
     write_atomic(&dir.join("priors").join(format!("{method}.f32")), &bytes)
 }

@@ -144,3 +144,33 @@ fn the_help_says_where_the_default_command_writes() {
         "{text}"
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_run_sweeps_away_the_stages_interrupted_runs_left() {
+    // A stage of a process that has exited (as a run killed while it wrote one leaves it),
+    // one of a process still running (this test's), and an unrelated hidden directory.
+    let t = tempfile::tempdir().unwrap();
+    let mut child = Command::new("true").spawn().expect("`true` runs");
+    let dead = child.id();
+    child.wait().unwrap();
+    let stale = t.path().join(format!(".o.partial-{dead}"));
+    let live = t.path().join(format!(".o.partial-{}", std::process::id()));
+    let other = t.path().join(".o.partial-notapid");
+    for d in [&stale, &live, &other] {
+        std::fs::create_dir_all(d.join("priors")).unwrap();
+        std::fs::write(d.join("priors").join("mtpm.f32"), b"x").unwrap();
+    }
+    let out = t.path().join("o");
+    ok(&bin(&command("run", out.to_str().unwrap(), "")), "run");
+    assert!(out.join("priors").join("mtpm.f32").is_file());
+    assert!(!stale.exists(), "the exited process's stage is swept");
+    assert!(live.exists(), "a running process's stage is kept");
+    assert!(other.exists(), "a name that is no stage is kept");
+    // Nothing of the run's own stage is left beside its output.
+    let left: Vec<String> = std::fs::read_dir(t.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left.len(), 3, "{left:?}");
+}

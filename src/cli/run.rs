@@ -144,21 +144,38 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     // again to be written; on maps above 4 M cells it is recomputed instead, to keep one copy.
     let cells = u64::from(scenario.map.width) * u64::from(scenario.map.height);
     let held = (cells <= 4_000_000).then(|| prepared.prior(method.prior()));
-    let mut progress = StepProgress::new(&scenario);
-    let out = swarmsearch::runner::run_mission_observed(
-        &prepared,
-        &method,
-        Recording::default(),
-        &mut |k| progress.step(k),
-    );
-    progress.finish();
-    // Written beside the destination and moved into place whole.
+    // Written beside the destination and moved into place whole (from the mission's start
+    // on: the prior below), after the stages of interrupted runs are swept away.
+    swarmsearch::output::sweep_stale_stages(&dir);
     let stage = staging(&dir);
+    let mut progress = StepProgress::new(&scenario);
+    // A held map is written on a second thread while the mission flies (on one): about 5 ms of
+    // the paper's run off its wall time.
+    let (out, own_written) = std::thread::scope(|s| {
+        let writer = held
+            .as_ref()
+            .map(|own| s.spawn(|| write_prior(&stage, method.prior().name(), own)));
+        let out = swarmsearch::runner::run_mission_observed(
+            &prepared,
+            &method,
+            Recording::default(),
+            &mut |k| progress.step(k),
+        );
+        let written = writer.map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        (out, written)
+    });
+    progress.finish();
     let written = (|| {
         write_run_dir(&stage, &prepared, &out)?;
-        let own = held.unwrap_or_else(|| prepared.prior(method.prior()));
-        write_prior(&stage, method.prior().name(), &own)?;
-        drop(own);
+        match own_written {
+            Some(written) => written?,
+            None => write_prior(
+                &stage,
+                method.prior().name(),
+                &prepared.prior(method.prior()),
+            )?,
+        }
+        drop(held);
         if a.all_priors {
             for m in swarmsearch::methods::METHODS {
                 if m.name() != method.prior().name() {
