@@ -111,7 +111,7 @@ impl OutDir {
 /// left behind (a run interrupted while it wrote one). Those of running processes, and any
 /// other file, are left; errors are ignored. Only on Unix, where a process can be asked
 /// whether it runs.
-pub fn sweep_stale_stages(dir: &Path) {
+fn sweep_stale_stages(dir: &Path) {
     #[cfg(unix)]
     {
         let Some(name) = dir.file_name().map(|n| n.to_string_lossy().into_owned()) else {
@@ -148,8 +148,10 @@ pub fn sweep_stale_stages(dir: &Path) {
     let _ = dir;
 }
 
-/// A temporary sibling of `dir`, for building it before it is moved into place.
+/// A temporary sibling of `dir`, for building it before it is moved into place; those that
+/// interrupted commands left for `dir` are swept away first.
 pub fn staging(dir: &Path) -> PathBuf {
+    sweep_stale_stages(dir);
     let name = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

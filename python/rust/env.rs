@@ -139,27 +139,21 @@ type StepTask<'a> = (
     Option<Pending>,
 );
 
-/// Observation buffers for `envs` environments of `agents` agents.
-struct Buffers {
-    maps: Vec<f32>,
-    state: Vec<f32>,
-    mask: Vec<i8>,
-}
-
-/// The observation arrays of a vectorised step, (env, agent, ...), created uninitialised in
-/// NumPy's memory (`np.empty`): zeroing them first (0.7 MB a step for 16 worlds of the default
-/// observation) was a tenth of a 40 x 40 step, on the calling thread alone. Every element is
-/// written by [`obs::observe`] (each plane of the crop, every state entry, the whole mask)
-/// before Python can see them; a step that fails drops them unseen.
-struct VecArrays<'py> {
+/// The observation arrays of a step, (agent, ...) or (env, agent, ...), created uninitialised
+/// in NumPy's memory (`np.empty`): zeroing them first (0.7 MB a step for 16 worlds of the
+/// default observation) was a tenth of a 40 x 40 vectorised step, on the calling thread alone.
+/// Every element is written by [`obs::observe`] (each plane of the crop, every state entry, the
+/// whole mask) before Python can see them; a step that fails drops them unseen.
+struct ObsBuffers<'py> {
     maps: Bound<'py, PyArrayDyn<f32>>,
     state: Bound<'py, PyArrayDyn<f32>>,
     mask: Bound<'py, PyArrayDyn<i8>>,
 }
 
-impl<'py> VecArrays<'py> {
-    fn new(py: Python<'py>, envs: usize, agents: usize, cfg: &ObsConfig) -> Self {
-        let shape = |tail: &[usize]| IxDyn(&[&[envs, agents][..], tail].concat());
+impl<'py> ObsBuffers<'py> {
+    /// Arrays of shape `lead` + each part's own: `[agents]` or `[envs, agents]`.
+    fn new(py: Python<'py>, lead: &[usize], cfg: &ObsConfig) -> Self {
+        let shape = |tail: &[usize]| IxDyn(&[lead, tail].concat());
         // SAFETY: see the type's docs: no element is read before it is written.
         unsafe {
             Self {
@@ -187,26 +181,6 @@ impl<'py> VecArrays<'py> {
 
     fn arrays(self) -> ObsArrays<'py> {
         (self.maps, self.state, self.mask)
-    }
-}
-
-impl Buffers {
-    fn new(envs: usize, agents: usize, cfg: &ObsConfig) -> Self {
-        let (m, s, k) = obs::lengths(agents, cfg);
-        Self {
-            maps: vec![0.0; envs * m],
-            state: vec![0.0; envs * s],
-            mask: vec![0; envs * k],
-        }
-    }
-
-    fn arrays<'py>(self, py: Python<'py>, lead: &[usize], cfg: &ObsConfig) -> ObsArrays<'py> {
-        let shape = |tail: &[usize]| [lead, tail].concat();
-        (
-            array(py, &shape(&[CHANNELS.len(), cfg.size, cfg.size]), self.maps),
-            array(py, &shape(&[STATE_LEN]), self.state),
-            array(py, &shape(&[NEIGHBOURS.len()]), self.mask),
-        )
     }
 }
 
@@ -270,9 +244,10 @@ impl Env {
     /// `(maps, state, mask)` at the decision point: (agent, channel, y, x), (agent, entry),
     /// (agent, move).
     fn observe<'py>(&self, py: Python<'py>) -> ObsArrays<'py> {
-        let mut b = Buffers::new(1, self.sim.agents(), &self.sim.cfg.obs);
-        self.sim.observe(&mut b.maps, &mut b.state, &mut b.mask);
-        b.arrays(py, &[self.sim.agents()], &self.sim.cfg.obs)
+        let mut b = ObsBuffers::new(py, &[self.sim.agents()], &self.sim.cfg.obs);
+        let (maps, state, mask) = b.slices();
+        self.sim.observe(maps, state, mask);
+        b.arrays()
     }
 
     /// Fly one action per agent; returns `(maps, state, mask, rewards, team_reward,
@@ -302,14 +277,15 @@ impl Env {
             )));
         }
         let actions = actions.to_vec();
-        let mut b = Buffers::new(1, n, &self.sim.cfg.obs);
+        let mut b = ObsBuffers::new(py, &[n], &self.sim.cfg.obs);
+        let (maps, state, mask) = b.slices();
         let sim = &mut self.sim;
         let r = py.detach(|| {
             let r = sim.step(&actions);
-            sim.observe(&mut b.maps, &mut b.state, &mut b.mask);
+            sim.observe(maps, state, mask);
             r
         });
-        let (maps, state, mask) = b.arrays(py, &[n], &self.sim.cfg.obs);
+        let (maps, state, mask) = b.arrays();
         Ok((
             maps,
             state,
@@ -422,7 +398,7 @@ pub struct VecEnv {
     base: u64,
     /// The batch's next unflown world, the next an ended mission resets onto.
     next_world: u64,
-    /// Worlds `next_world ..` built ahead ([`AHEAD`] of them), on the builders' pool.
+    /// Worlds `next_world ..` built ahead ([`AHEAD`] of them), by the helpers between steps.
     ahead: VecDeque<Pending>,
     /// Per environment whose mission ended at the last step, the world it resets onto at this
     /// one.
@@ -433,9 +409,9 @@ pub struct VecEnv {
 ///
 /// Which world an ended mission resets onto is the batch's next unflown one, whichever
 /// environment it is, so the next worlds can be built before any mission ends: by the helper
-/// threads between steps ([`Workers::defer`]), rather than inside the step that needs one, where
-/// it kept one thread busy (a paper-scale world costs about 20 ms, as much as 250 of its steps; a 40 x 40
-/// one 1 ms, 40 steps) while the others waited at the step's end. Each costs the memory of one
+/// threads between steps ([`Workers::defer`]), rather than inside the step that needs one,
+/// where it kept one thread busy (a paper-scale world costs about 20 ms, as much as 250 of its
+/// steps; a 40 x 40 one 1 ms, 40 steps) while the others waited at the step's end. Each costs the memory of one
 /// more mission (about 18 MB on the paper's map, measured).
 const AHEAD: u64 = 2;
 
@@ -517,7 +493,7 @@ impl VecEnv {
         if num_envs == 0 {
             return Err(value_error("num_envs: give at least 1"));
         }
-        let cfg = config(
+        let mut cfg = config(
             scenario,
             scenario_json,
             sets,
@@ -535,7 +511,6 @@ impl VecEnv {
                 .map(|n| n.get())
                 .unwrap_or(1)
         });
-        let mut cfg = cfg;
         cfg.obs.prefetch = num_envs > threads;
         let workers = Workers::new(threads).map_err(value_error)?;
         let base = seed.unwrap_or(cfg.scenario.seed);
@@ -590,7 +565,7 @@ impl VecEnv {
     fn observe<'py>(&self, py: Python<'py>) -> ObsArrays<'py> {
         let (n, a) = (self.sims.len(), self.agents());
         let cfg = *self.cfg();
-        let mut b = VecArrays::new(py, n, a, &cfg);
+        let mut b = ObsBuffers::new(py, &[n, a], &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
         let (maps, state, mask) = b.slices();
         let sims = &self.sims;
@@ -641,7 +616,7 @@ impl VecEnv {
         }
         let actions = actions.to_vec();
         let cfg = *self.cfg();
-        let mut b = VecArrays::new(py, n, a, &cfg);
+        let mut b = ObsBuffers::new(py, &[n, a], &cfg);
         let (lm, ls, lk) = obs::lengths(a, &cfg);
         let (maps, state, mask) = b.slices();
         let mut resets: Vec<Option<Pending>> = self.pending.iter_mut().map(Option::take).collect();

@@ -567,7 +567,6 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     let points = run_sweep(&spec, &batch.scenario, &varies, &manifest.baseline, &bar)
         .map_err(|e| Failure::Input(e.to_string()))?;
     bar.finish();
-    swarmsearch::output::sweep_stale_stages(&dir);
     let stage = swarmsearch::output::staging(&dir);
     let written = (|| {
         swarmsearch::output::write_atomic(&stage.join("sweep.csv"), &sweep_csv(&varies, &points))?;

@@ -144,13 +144,12 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     // again to be written; on maps above 4 M cells it is recomputed instead, to keep one copy.
     let cells = u64::from(scenario.map.width) * u64::from(scenario.map.height);
     let held = (cells <= 4_000_000).then(|| prepared.prior(method.prior()));
-    // Written beside the destination and moved into place whole (from the mission's start
-    // on: the prior below), after the stages of interrupted runs are swept away.
-    swarmsearch::output::sweep_stale_stages(&dir);
+    // Written beside the destination and moved into place whole, from the mission's start on
+    // (the prior below).
     let stage = staging(&dir);
     let mut progress = StepProgress::new(&scenario);
-    // A held map is written on a second thread while the mission flies (on one): about 5 ms of
-    // the paper's run off its wall time.
+    // A held map is written on a second thread while the mission flies (on one): about 10 ms
+    // of the paper's run off its wall time.
     let (out, own_written) = std::thread::scope(|s| {
         let writer = held
             .as_ref()

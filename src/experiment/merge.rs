@@ -267,7 +267,6 @@ pub fn merge(
         .collect();
     manifest.command = std::env::args().collect();
     let by_index: Vec<PathBuf> = seen.into_iter().flatten().collect();
-    crate::output::sweep_stale_stages(out);
     let stage = staging(out);
     let written = (|| {
         let summary = write_rows(&stage, &rows, &manifest)?;

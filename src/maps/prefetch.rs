@@ -24,21 +24,7 @@ const LINE: usize = 64;
 /// other than x86-64.
 #[inline(always)]
 pub fn span<T>(s: &[T], start: usize, n: usize) {
-    let end = start.saturating_add(n).min(s.len());
-    if start >= end {
-        return;
-    }
-    let size = std::mem::size_of::<T>();
-    let base = s.as_ptr().cast::<u8>();
-    // Byte offsets of the first and the last line's start, relative to `base`.
-    let misalign = base as usize % LINE;
-    let first = (start * size + misalign) / LINE * LINE;
-    let last = ((end - 1) * size + misalign) / LINE * LINE;
-    let mut at = first;
-    while at <= last {
-        line(base.wrapping_add(at).wrapping_sub(misalign));
-        at += LINE;
-    }
+    each_line(s, start, n, line);
 }
 
 /// Ask for the cache line of `s[i]`, if `i` is inside `s`.
@@ -46,6 +32,24 @@ pub fn span<T>(s: &[T], start: usize, n: usize) {
 pub fn cell<T>(s: &[T], i: usize) {
     if let Some(v) = s.get(i) {
         line((v as *const T).cast::<u8>());
+    }
+}
+
+/// `f` of the start of each cache line that `s[start .. start + n]` (the part inside `s`)
+/// touches, in address order.
+#[inline(always)]
+fn each_line<T>(s: &[T], start: usize, n: usize, mut f: impl FnMut(*const u8)) {
+    let end = start.saturating_add(n).min(s.len());
+    if start >= end {
+        return;
+    }
+    let at = |i: usize| s.as_ptr().wrapping_add(i).cast::<u8>();
+    let last = at(end - 1);
+    let mut p = at(start);
+    p = p.wrapping_sub(p as usize % LINE);
+    while p <= last {
+        f(p);
+        p = p.wrapping_add(LINE);
     }
 }
 
@@ -65,15 +69,36 @@ fn line(p: *const u8) {
 mod tests {
     use super::*;
 
+    /// 64 f32 (four lines) starting on a line.
+    #[repr(align(64))]
+    struct Lines([f32; 64]);
+
+    fn lines(s: &[f32], start: usize, n: usize) -> Vec<usize> {
+        let base = s.as_ptr() as usize;
+        let mut v = vec![];
+        each_line(s, start, n, |p| v.push((p as usize).wrapping_sub(base)));
+        v
+    }
+
     #[test]
-    fn spans_inside_and_outside_a_slice_are_safe_to_ask_for() {
-        let v = vec![1.0f32; 1000];
-        span(&v, 0, 1000);
-        span(&v, 990, 100);
-        span(&v, 2000, 10);
-        span(&v, usize::MAX - 1, 10);
-        cell(&v, 999);
-        cell(&v, 1000);
-        assert!(v.iter().all(|&x| x == 1.0));
+    fn a_span_asks_for_each_line_it_touches_once() {
+        let a = Lines([1.0; 64]);
+        let s = &a.0[..];
+        assert_eq!(lines(s, 0, 16), [0]);
+        assert_eq!(lines(s, 0, 17), [0, 64]);
+        assert_eq!(lines(s, 8, 16), [0, 64]);
+        assert_eq!(lines(s, 0, 64), [0, 64, 128, 192]);
+        // Clipped to the slice, and nothing outside it.
+        assert_eq!(lines(s, 60, 100), [192]);
+        assert_eq!(lines(s, 64, 10), Vec::<usize>::new());
+        assert_eq!(lines(s, usize::MAX - 1, 10), Vec::<usize>::new());
+        // A slice that starts mid-line: its first line starts before it.
+        let t = &a.0[4..];
+        let before = (t.as_ptr() as usize - s.as_ptr() as usize).wrapping_neg();
+        assert_eq!(lines(t, 0, 12), [before]);
+        assert_eq!(lines(t, 0, 13), [before, before.wrapping_add(64)]);
+        span(s, 0, 64);
+        cell(s, 63);
+        cell(s, 64);
     }
 }
