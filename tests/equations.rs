@@ -1017,6 +1017,7 @@ fn pheromone_lazy_matches_eager_reference() {
     let mut cov = CoverageMap::new(cells);
     let mut eager = vec![(min + max) / 2.0; cells];
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(99);
+    let mut unsearched_seen = 0;
     for k in 1..=1500u32 {
         for v in eager.iter_mut() {
             *v = (*v + rise).min(max);
@@ -1039,9 +1040,42 @@ fn pheromone_lazy_matches_eager_reference() {
                     "cell {i} step {k}: lazy {l}, eager {e}"
                 );
                 assert!((min as f32..=max as f32).contains(&lazy.get(&cov, i, k)));
+                // A cell never searched reads the same without its value.
+                if !cov.is_searched(i) {
+                    unsearched_seen += 1;
+                    assert_eq!(
+                        lazy.unsearched(k).to_bits(),
+                        lazy.get(&cov, i, k).to_bits(),
+                        "cell {i} step {k}"
+                    );
+                }
             }
         }
     }
+    assert!(unsearched_seen > 0);
+}
+
+#[test]
+fn an_unsearched_cell_reads_the_same_without_its_value() {
+    // Cells 0..4 searched at step 10; the others never, read up to and past the cap
+    // (0.55 + 0.002 k reaches 1.0 at k = 225).
+    let (min, max, rise) = (0.1, 1.0, 0.002);
+    let mut m = PheromoneMap::new(8, min, max, rise);
+    let mut cov = CoverageMap::new(8);
+    m.scale_span(&mut cov, 0, &[0.5; 4], 10);
+    for k in [1u32, 10, 11, 100, 224, 225, 226, 5000] {
+        for i in 4..8 {
+            assert_eq!(
+                m.unsearched(k).to_bits(),
+                m.get(&cov, i, k).to_bits(),
+                "step {k}"
+            );
+        }
+        let by_hand = (0.55f32 + 0.002f32 * k as f32).min(1.0);
+        assert_eq!(m.unsearched(k), by_hand, "step {k}");
+    }
+    // A searched cell's value is its own, not the unsearched one.
+    assert_ne!(m.get(&cov, 0, 11), m.unsearched(11));
 }
 
 #[test]

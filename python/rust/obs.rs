@@ -124,14 +124,17 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
     // A crop's pixels lie a stride of cells apart, mostly a cache line each, and with many
     // worlds stepped in turn those lines come from memory: every line of every UAV's crop is
     // asked for first, so that they are fetched together rather than a few at a time.
+    // The pheromone of a cell never searched needs no read of its own (it is still the
+    // initial value, risen), so its line in the pheromone map is asked for only for the
+    // searched pixels, once their search steps have been read.
     let (log_p, stored, steps) = (prob.log_p(), aco.stored(), cov.steps());
     if cfg.prefetch {
         for &(_, idx) in &cells {
             prefetch::cell(log_p, idx);
-            prefetch::cell(stored, idx);
             prefetch::cell(steps, idx);
         }
     }
+    let unsearched = aco.unsearched(k);
     for (i, u) in uavs.iter().enumerate() {
         let maps = &mut maps[i * per_uav..(i + 1) * per_uav];
         let here = centre(u.cell);
@@ -148,15 +151,27 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
         maps[2 * plane..4 * plane].fill(1.0);
         maps[4 * plane..].fill(0.0);
         let cells = &cells[spans[i].clone()];
-        // One map at a time, in loops of loads alone.
+        // One map at a time, in loops of loads alone: the search steps first, then the
+        // pheromone lines of the searched pixels are asked for while ln P is read.
+        for &(px, idx) in cells {
+            maps[2 * plane + px] = if steps[idx] != 0 { 1.0 } else { 0.0 };
+        }
+        if cfg.prefetch {
+            for &(px, idx) in cells {
+                if maps[2 * plane + px] != 0.0 {
+                    prefetch::cell(stored, idx);
+                }
+            }
+        }
         for &(px, idx) in cells {
             maps[px] = log_p[idx].clamp(cfg.log_floor, cfg.log_ceil);
         }
         for &(px, idx) in cells {
-            maps[plane + px] = aco.get(cov, idx, k);
-        }
-        for &(px, idx) in cells {
-            maps[2 * plane + px] = if cov.is_searched(idx) { 1.0 } else { 0.0 };
+            maps[plane + px] = if maps[2 * plane + px] != 0.0 {
+                aco.get(cov, idx, k)
+            } else {
+                unsearched
+            };
         }
         for &(px, _) in cells {
             let (r, c) = (px / s, px % s);

@@ -4,7 +4,12 @@
 //! Each thread first takes the environments it took at the last step (thread `j` those with
 //! index `j`, `j + threads`, ...), so that a world's maps stay in the caches of the core that
 //! stepped it, then the others' it finds not yet started, last first: a thread the OS is slow to
-//! schedule leaves its share to the others. The calling thread works instead of waiting (one
+//! schedule leaves its share to the others. It takes its own in alternate directions from one
+//! step to the next (and steals from the other end): a core's share of 16 worlds is several
+//! times its L2, and swept in the same order every step, each world would find its lines
+//! evicted by the others since its last step (a least-recently-used cache keeps nothing of a
+//! cyclic sweep larger than itself); swept back and forth, the worlds a thread stepped last
+//! are the first it steps next, while their lines are still there. The calling thread works instead of waiting (one
 //! thread fewer to wake per step), and the helpers spin between steps ([`SpinPool`]).
 //!
 //! The worlds of a reset are built all at once on a second pool of `threads` threads
@@ -22,7 +27,7 @@
 use crate::spin_pool::SpinPool;
 use rayon::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 
 /// The threads of a vectorised environment.
@@ -32,6 +37,8 @@ pub struct Workers {
     /// `threads` threads for the calls that build worlds (none for one thread).
     builders: Option<rayon::ThreadPool>,
     threads: usize,
+    /// Calls of [`Self::run`] so far: odd calls take each thread's tasks in reverse.
+    runs: AtomicU64,
 }
 
 impl Workers {
@@ -54,14 +61,22 @@ impl Workers {
             helpers,
             builders,
             threads,
+            runs: AtomicU64::new(0),
         })
     }
 
-    /// `f` of every task, in task order, each environment on the thread that ran it last.
+    /// `f` of every task, in task order (results), each environment on the thread that ran it
+    /// last, every other call in the reverse order (see the module docs).
     pub fn run<T: Send, R: Send>(&self, tasks: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
         let n = tasks.len();
+        let back = self.runs.fetch_add(1, Ordering::Relaxed) % 2 == 1;
         let Some(pool) = self.helpers.as_ref().filter(|_| n > 1) else {
-            return tasks.into_iter().map(f).collect();
+            if !back {
+                return tasks.into_iter().map(f).collect();
+            }
+            let mut out: Vec<R> = tasks.into_iter().rev().map(f).collect();
+            out.reverse();
+            return out;
         };
         let threads = self.threads.min(n);
         let slots: Vec<Mutex<Option<T>>> = tasks.into_iter().map(|t| Mutex::new(Some(t))).collect();
@@ -80,8 +95,14 @@ impl Workers {
             *out[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
         };
         let drain = |j: usize| {
-            (j..n).step_by(threads).for_each(run_one);
-            (0..n).rev().for_each(run_one);
+            let own = (j..n).step_by(threads);
+            if back {
+                own.rev().for_each(run_one);
+                (0..n).for_each(run_one);
+            } else {
+                own.for_each(run_one);
+                (0..n).rev().for_each(run_one);
+            }
         };
         pool.broadcast(&|j| {
             if j < threads {

@@ -14,6 +14,8 @@ use bevy_ecs::prelude::Resource;
 #[derive(Debug, Clone, Resource)]
 pub struct PheromoneMap {
     value: Vec<f32>,
+    /// Every cell's value until its first search.
+    init: f32,
     min: f32,
     max: f32,
     rise: f32,
@@ -25,6 +27,7 @@ impl PheromoneMap {
         let init = ((min + max) / 2.0) as f32;
         Self {
             value: super::pages::filled(cells, init),
+            init,
             min: min as f32,
             max: max as f32,
             rise: rise as f32,
@@ -37,6 +40,15 @@ impl PheromoneMap {
     pub fn get(&self, cov: &CoverageMap, i: usize, k: u32) -> f32 {
         let steps = (k as i32 - cov.last_search(i) as i32) as f32;
         (self.value[i] + self.rise * steps).min(self.max)
+    }
+
+    /// Aco at step `k` of every cell never searched (its search step in the coverage map is
+    /// 0): [`Self::get`] of such a cell, bit for bit, without reading the cell (its value is
+    /// still the initial one). For readers of many cells that know which are unsearched (the
+    /// Python package's observation crop reads the search steps anyway).
+    #[inline]
+    pub fn unsearched(&self, k: u32) -> f32 {
+        (self.init + self.rise * k as i32 as f32).min(self.max)
     }
 
     /// Every cell's value as of its last search, row-major, before the rise since
