@@ -411,8 +411,8 @@ pub struct VecEnv {
 /// environment it is, so the next worlds can be built before any mission ends: by the helper
 /// threads between steps ([`Workers::defer`]), rather than inside the step that needs one,
 /// where it kept one thread busy (a paper-scale world costs about 20 ms, as much as 250 of its
-/// steps; a 40 x 40 one 1 ms, 40 steps) while the others waited at the step's end. Each costs the memory of one
-/// more mission (about 18 MB on the paper's map, measured).
+/// steps; a 40 x 40 one 1 ms, 40 steps) while the others waited at the step's end. Each costs
+/// the memory of one more mission (about 18 MB on the paper's map, measured).
 const AHEAD: u64 = 2;
 
 /// A world being built for a mission to fly.

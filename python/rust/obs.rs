@@ -157,8 +157,8 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
             maps[2 * plane + px] = if steps[idx] != 0 { 1.0 } else { 0.0 };
         }
         if cfg.prefetch {
-            for &(px, idx) in cells {
-                if maps[2 * plane + px] != 0.0 {
+            for &(_, idx) in cells {
+                if steps[idx] != 0 {
                     prefetch::cell(stored, idx);
                 }
             }
@@ -167,7 +167,7 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
             maps[px] = log_p[idx].clamp(cfg.log_floor, cfg.log_ceil);
         }
         for &(px, idx) in cells {
-            maps[plane + px] = if maps[2 * plane + px] != 0.0 {
+            maps[plane + px] = if steps[idx] != 0 {
                 aco.get(cov, idx, k)
             } else {
                 unsearched
