@@ -8,7 +8,8 @@
 #   no_disc_no_crop  that, and every map read of the observation crop
 #   no_crop_steps    the crop's reads of the search steps and pheromone (discs kept)
 #
-# Usage (the arguments go to alternate_builds.py):
+# Usage, with a Python that has numpy and gymnasium (the bench's; the arguments go to
+# alternate_builds.py):
 #   python/bench/bounds/run.sh --grid 200 --rounds 3 --seconds 4
 # Each build is made in a temporary worktree of HEAD into target/bounds. The patches were made
 # against the commit that added them; should one stop applying, its edit is small enough to
