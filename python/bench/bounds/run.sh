@@ -5,7 +5,8 @@
 # wrong, so these builds are for timing only; the patches wrap the code in never-true tests:
 #
 #   no_disc          the sensor disc update (MODEL.md section 3) and its rows' prefetch
-#   no_disc_no_crop  that, and every map read of the observation crop
+#   no_crop          every map read of the observation crop (built with no_disc, as
+#                    no_disc_no_crop)
 #   no_crop_steps    the crop's reads of the search steps and pheromone (discs kept)
 #
 # Usage, with a Python that has numpy and gymnasium (the bench's; the arguments go to
@@ -30,9 +31,13 @@ build() {
     cp "$root/target/bounds/release/lib_native.so" "$tmp/$1.so"
 }
 build as_is
-for p in no_disc no_disc_no_crop no_crop_steps; do
-    git -C "$tmp/wt" apply "$here/$p.patch"
-    build "$p"
+# Each build: its name, then the patches it applies.
+for spec in "no_disc no_disc" "no_disc_no_crop no_disc no_crop" "no_crop_steps no_crop_steps"; do
+    read -r name patches <<<"$spec"
+    for p in $patches; do
+        git -C "$tmp/wt" apply "$here/$p.patch"
+    done
+    build "$name"
     git -C "$tmp/wt" checkout -q -- .
 done
 python "$root/python/bench/alternate_builds.py" \
