@@ -75,8 +75,9 @@ pub struct UavRng(pub Pcg64Mcg);
 /// What the forces and decision stages computed for a UAV this step: the planner's output.
 ///
 /// A planner writes [`Self::next`] for every flying Searching UAV (and Returning ones when it
-/// takes them, [`crate::planners::ReturnHandling`]). The core then checks the move against
-/// eq. (2) (`SwarmSystems::Safety`), moves the UAV (eq. 15) and clears `next` for the next step.
+/// takes them, [`crate::mission::ReturnHandling`]). The core checks every move, whoever wrote it,
+/// as it applies it (`SwarmSystems::Movement`, [`crate::systems::safety`]), moves the UAV
+/// (eq. 15) and clears `next` for the next step.
 #[derive(Debug, Clone, Component)]
 pub struct Steering {
     /// F of eq. (12), for planners that use the APF (the paper's), and for display.
@@ -84,12 +85,14 @@ pub struct Steering {
     /// The chosen move: the offset to one of the eight neighbour cells, each of x and y in
     /// -1..=1 and not both 0 (`IVec2::new(1, -1)` is one cell right and one down, a diagonal of
     /// length sqrt 2). `None`: no decision, the core flies the allowed move of smallest turn
-    /// and counts it as overridden. A move that is not a neighbour offset is an error naming
-    /// the UAV; one that breaks eq. (2) is replaced by the allowed move nearest in direction and
-    /// counted as overridden.
+    /// and counts it as overridden. A move that is not a neighbour offset, or one that breaks
+    /// eq. (2), is replaced by the allowed move nearest in direction, counted as overridden and
+    /// reported in a [`crate::systems::safety::MoveOverridden`] message.
     pub next: Option<IVec2>,
-    /// Which rule chose it. A planner of your own leaves it [`DecisionKind::Custom`] (the core
-    /// checks such moves); the built-in planners set their own kinds.
+    /// Which rule chose it: a label for the decision shares (a planner of your own leaves it
+    /// [`DecisionKind::Custom`]; the built-in planners set their own kinds). The core checks
+    /// every move whatever its kind, and sets [`DecisionKind::Overridden`] or
+    /// [`DecisionKind::Fallback`] when it replaces one.
     pub kind: DecisionKind,
     /// Steps the last non-zero force still steers (`decision.apf_hold`).
     pub hold: u32,

@@ -51,9 +51,13 @@ pub mod prelude {
     pub use crate::planning::moves::NEIGHBOURS;
     pub use crate::plugin::{PluginError, SwarmCorePlugin, SwarmSearchPlugins};
     pub use crate::prepared::PreparedWorld;
+    pub use crate::prepared::SetupError;
     pub use crate::runner::{MissionOutput, RunSummary, run_mission};
     pub use crate::scenario::{Params, Profile, Scenario, ScenarioError, load_scenario};
-    pub use crate::schedule::{SimulationControl, SwarmStep, SwarmSystems};
+    pub use crate::schedule::{
+        SimulationControl, SwarmStep, SwarmStepSystems, SwarmSystems, run_step,
+    };
+    pub use crate::systems::safety::{MoveOverridden, Rejection};
     pub use crate::world::{Airport, Obstacle, WorldSpec};
     pub use bevy_app::PluginGroup;
     pub use glam::{DVec2, IVec2, Vec2};

@@ -13,40 +13,27 @@ use crate::mission::{
     Mission, MissionEnded, SimTime, TargetCaptured, UavLanded, UavLost, UavReturning,
 };
 use crate::planners::{PlannerPlugin, PlannerRef, ReturnHandling, Sightings};
-use crate::prepared::PreparedWorld;
-use crate::scenario::{Params, Scenario, ScenarioError};
+use crate::prepared::{PreparedWorld, SetupError};
+use crate::scenario::{Params, Scenario};
 use crate::schedule::{
-    SimulationControl, StepHalf, SwarmStep, SwarmSystems, acting, deciding, run_step,
-    sync_fixed_timestep,
+    SimulationControl, StepHalf, SwarmStep, SwarmStepSystems, SwarmSystems, acting, deciding,
+    run_step, sync_fixed_timestep,
 };
 use crate::systems;
-use crate::world::{Airport, GenerateError};
+use crate::world::Airport;
 use bevy_app::{App, First, FixedUpdate, Plugin, PluginGroup, PluginGroupBuilder};
 use bevy_ecs::intern::Interned;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use bevy_time::Time;
-use glam::{DVec2, IVec2};
+
 use rand::SeedableRng;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// Why the plugins could not be built from a scenario.
-#[derive(Debug, thiserror::Error)]
-pub enum PluginError {
-    /// The scenario is invalid: the same problems, with the same messages, as
-    /// `swarmsearch validate` reports.
-    #[error("{0}")]
-    Scenario(ScenarioError),
-    /// The world generator could not meet its constraints for the scenario's seed.
-    #[error("scenario {name:?}: {source}")]
-    World {
-        /// The scenario's name.
-        name: String,
-        /// Why.
-        source: GenerateError,
-    },
-}
+/// Why the plugins could not be built from a scenario: the one error of every entry point
+/// ([`SetupError`]).
+pub type PluginError = SetupError;
 
 /// The model as a plugin group: [`SwarmCorePlugin`] then [`PlannerPlugin`] (the scenario's
 /// planner).
@@ -81,11 +68,7 @@ impl SwarmSearchPlugins {
         let scenario = crate::scenario::check(scenario.clone(), None, &source, &[])
             .map_err(PluginError::Scenario)?;
         let method = Method::of_scenario(&scenario).expect("validated names");
-        let prepared = PreparedWorld::with_prior(&scenario, scenario.seed, method.prior())
-            .map_err(|source| PluginError::World {
-                name: scenario.name.clone(),
-                source,
-            })?;
+        let prepared = PreparedWorld::with_prior(&scenario, scenario.seed, method.prior())?;
         Ok(Self::from_prepared(prepared, method))
     }
 
@@ -156,7 +139,8 @@ impl Plugin for SwarmCorePlugin {
             .add_message::<UavReturning>()
             .add_message::<UavLanded>()
             .add_message::<UavLost>()
-            .add_message::<MissionEnded>();
+            .add_message::<MissionEnded>()
+            .add_message::<systems::safety::MoveOverridden>();
         let world = app.world_mut();
         world.insert_resource(SensorKernel::with_detection(
             p.r_uav,
@@ -216,22 +200,16 @@ impl Plugin for SwarmCorePlugin {
                 prepared.prehistory.motions[i].clone(),
             ));
         }
-        let centre = DVec2::new(f64::from(spec.width), f64::from(spec.height)) / 2.0;
         let n_airports = spec.airports.len();
         let mut recorder = Recorder::new(self.recording);
-        for i in 0..p.uav_count {
+        let launches = crate::world::launch_states(spec, p.uav_count);
+        for (i, (cell, heading)) in (0..p.uav_count).zip(launches) {
             let home = i as usize % n_airports;
-            let pos = spec.airports[home];
-            let cell = IVec2::new(
-                (pos.x.floor() as i32).clamp(0, spec.width as i32 - 1),
-                (pos.y.floor() as i32).clamp(0, spec.height as i32 - 1),
-            );
-            let to_centre = centre - pos;
             let launch_step = (i / n_airports as u32) * p.takeoff_interval;
             let uav = Uav {
                 cell,
                 resource: p.resource,
-                heading: libm::atan2(to_centre.y, to_centre.x),
+                heading,
                 mode: if launch_step == 0 {
                     UavMode::Searching
                 } else {
@@ -305,12 +283,7 @@ impl Plugin for SwarmCorePlugin {
             (systems::sensing::sense, systems::comms::exchange)
                 .chain()
                 .in_set(SwarmSystems::Sensing),
-            (
-                systems::return_home::steer_home,
-                systems::safety::enforce_constraints,
-            )
-                .chain()
-                .in_set(SwarmSystems::Safety),
+            systems::return_home::steer_home.in_set(SwarmSystems::Safety),
             systems::movement::fly.in_set(SwarmSystems::Movement),
             systems::capture::capture.in_set(SwarmSystems::Capture),
             systems::mission_state::update_modes.in_set(SwarmSystems::MissionState),
@@ -318,7 +291,20 @@ impl Plugin for SwarmCorePlugin {
         ));
         app.add_schedule(step);
         if let Some(schedule) = self.schedule {
-            app.add_systems(schedule, run_step);
+            app.add_systems(
+                schedule,
+                run_step
+                    .in_set(SwarmStepSystems)
+                    .in_set(SwarmSystems::TargetMotion)
+                    .in_set(SwarmSystems::Sensing)
+                    .in_set(SwarmSystems::Forces)
+                    .in_set(SwarmSystems::Decision)
+                    .in_set(SwarmSystems::Safety)
+                    .in_set(SwarmSystems::Movement)
+                    .in_set(SwarmSystems::Capture)
+                    .in_set(SwarmSystems::MissionState)
+                    .in_set(SwarmSystems::Metrics),
+            );
             if schedule == FixedUpdate.intern() {
                 app.add_systems(First, sync_fixed_timestep);
             }

@@ -4,10 +4,51 @@
 use crate::maps::probability::initial_log_map_from;
 use crate::methods::PriorMethod;
 use crate::planning::geodesic::GeodesicField;
+use crate::planning::viable::ViableSet;
+use crate::scenario::ScenarioError;
 use crate::scenario::{Params, ReturnPath, Scenario};
 use crate::world::sightings::{Prehistory, prehistory};
 use crate::world::{GenerateError, WorldSpec, build_world};
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
+
+/// Why a world could not be made ready to fly: every entry point (the plugin group,
+/// [`PreparedWorld::new`] and so [`crate::runner::run_mission`], the driver, the batch, the
+/// Python package) runs the same checks and returns this error.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// The scenario is invalid: the same problems, with the same messages, as
+    /// `swarmsearch validate` reports.
+    #[error("{0}")]
+    Scenario(ScenarioError),
+    /// The world generator could not meet its constraints for the scenario's seed.
+    #[error("scenario {name:?}: {source}")]
+    World {
+        /// The scenario's name.
+        name: String,
+        /// Why.
+        source: GenerateError,
+    },
+    /// A UAV taking off from an airport would have no way to fly on within the turn limit, on
+    /// the map and R_safe from every no-fly zone (docs/MODEL-NOTES.md, "the viability kernel").
+    #[error(
+        "scenario {name:?}: a UAV taking off from airport {airport} at ({:.1}, {:.1}) heading \
+         {heading_deg:.0} degrees has no move that keeps it on the map and r_safe from every \
+         no-fly zone for good within the turn limit phi_max; move the airport or the zone \
+         (a corridor must leave room for a 45-degree turn: about 4 cells beside the margin)",
+        pos.x, pos.y
+    )]
+    Trapped {
+        /// The scenario's name.
+        name: String,
+        /// The airport's index.
+        airport: usize,
+        /// Its position.
+        pos: glam::DVec2,
+        /// The UAV's heading at take-off, degrees from +x.
+        heading_deg: f64,
+    },
+}
 
 /// A method's initial log-probability map, cached by method name.
 type CachedPrior = (&'static str, Arc<Vec<f32>>);
@@ -25,6 +66,9 @@ pub struct PreparedWorld {
     pub world: WorldSpec,
     /// The return field, when `return_path` is geodesic.
     pub geodesic: Option<GeodesicField>,
+    /// The viability kernel of the static constraints (S_p, the map, S_o), which every move is
+    /// checked against; `None` when `decision.hard_constraints` is off.
+    pub viable: Option<ViableSet>,
     /// The targets before the mission: their sightings (what the swarm knows) and where each
     /// is, and how it moves, at t = 0.
     pub prehistory: Prehistory,
@@ -33,7 +77,11 @@ pub struct PreparedWorld {
 
 impl PreparedWorld {
     /// Build the world of `scenario` from `world_seed` and its return field.
-    pub fn new(scenario: &Scenario, world_seed: u64) -> Result<Arc<Self>, GenerateError> {
+    ///
+    /// The scenario is validated first, with the checks of `swarmsearch validate`: a
+    /// `PreparedWorld` always holds a valid scenario, so every mission flown on it
+    /// ([`crate::runner::run_mission`], `SwarmSearchPlugins::from_prepared`, the driver) does.
+    pub fn new(scenario: &Scenario, world_seed: u64) -> Result<Arc<Self>, SetupError> {
         Self::build(scenario, world_seed, None)
     }
 
@@ -44,7 +92,7 @@ impl PreparedWorld {
         scenario: &Scenario,
         world_seed: u64,
         method: &dyn PriorMethod,
-    ) -> Result<Arc<Self>, GenerateError> {
+    ) -> Result<Arc<Self>, SetupError> {
         Self::build(scenario, world_seed, Some(method))
     }
 
@@ -52,9 +100,35 @@ impl PreparedWorld {
         scenario: &Scenario,
         world_seed: u64,
         method: Option<&dyn PriorMethod>,
-    ) -> Result<Arc<Self>, GenerateError> {
+    ) -> Result<Arc<Self>, SetupError> {
+        let source = PathBuf::from(format!("scenario {:?}", scenario.name));
+        let scenario = &crate::scenario::check(scenario.clone(), None, &source, &[])
+            .map_err(SetupError::Scenario)?;
         let params = Params::from_scenario(scenario);
-        let world = build_world(scenario, world_seed)?;
+        let world = build_world(scenario, world_seed).map_err(|source| SetupError::World {
+            name: scenario.name.clone(),
+            source,
+        })?;
+        let viable = params
+            .switches
+            .hard_constraints
+            .then(|| ViableSet::new(&world, params.r_safe, params.phi_max, params.land_radius));
+        if let Some(v) = &viable {
+            for (i, (cell, heading)) in crate::world::launch_states(&world, params.uav_count)
+                .into_iter()
+                .enumerate()
+            {
+                if !v.has_way_on(cell, heading, params.phi_max) {
+                    let airport = i % world.airports.len();
+                    return Err(SetupError::Trapped {
+                        name: scenario.name.clone(),
+                        airport,
+                        pos: world.airports[airport],
+                        heading_deg: heading.to_degrees(),
+                    });
+                }
+            }
+        }
         let prehistory = prehistory(&world, &params, world_seed);
         let field = || {
             (params.switches.return_path == ReturnPath::Geodesic)
@@ -78,6 +152,7 @@ impl PreparedWorld {
             world_seed,
             world,
             geodesic,
+            viable,
             prehistory,
             priors: Mutex::new(prior.into_iter().collect()),
         }))

@@ -15,6 +15,14 @@ use bevy_ecs::schedule::ScheduleLabel;
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash, Default)]
 pub struct SwarmStep;
 
+/// The whole step as the host app's schedule sees it: the one system ([`run_step`]) that runs
+/// [`SwarmStep`]. Order a host system against it (`.after(SwarmStepSystems)`) to run before or
+/// after the step. In the host's schedule every [`SwarmSystems`] set also names the whole step
+/// (`.after(SwarmSystems::Metrics)` there runs after the step's metrics, i.e. after the step);
+/// to run between two stages, add the system to [`SwarmStep`] itself.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SwarmStepSystems;
+
 /// The ordered stages of a step (MODEL.md sections 1-7), chained in this order.
 #[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
 pub enum SwarmSystems {
@@ -27,11 +35,11 @@ pub enum SwarmSystems {
     /// The planner sets `Steering::next` of every flying Searching UAV (eqs. 13-14 for the
     /// paper's; see [`crate::planners`]).
     Decision,
-    /// The core, after every planner: the built-in return of Returning UAVs, and the check of
-    /// every move against eq. (2) (a move that breaks it is replaced and counted). Planners add
+    /// The core, after every planner: the built-in return of Returning UAVs. Planners add
     /// nothing here.
     Safety,
-    /// Eq. (15).
+    /// Eq. (15), each move checked against eq. (2) as it is applied, whoever set it (a move that
+    /// breaks it is replaced, counted and reported: [`crate::systems::safety`]).
     Movement,
     /// Targets within R_atk are captured.
     Capture,
@@ -91,9 +99,10 @@ pub struct SimulationControl {
     /// tick ([`Self::drive_fixed_timestep`]), the fixed timestep is `step_s / speed`: at speed
     /// 1 a step of the paper (5 s) lasts 5 real seconds.
     pub speed: f64,
-    /// Whether the plugin sets `Time<Fixed>`'s timestep from `step_s / speed` (true by default
-    /// when it steps in `FixedUpdate`; set it false to keep the app's own fixed timestep: one
-    /// step per tick of it).
+    /// Whether the plugin sets `Time<Fixed>`'s timestep from `step_s / speed`. False by
+    /// default: the host's clock is the host's, and the mission runs one step per tick of the
+    /// app's own fixed timestep. Set it (or [`Self::driving`]) to pace the mission in mission
+    /// seconds; that changes the fixed timestep of the whole app.
     pub drive_fixed_timestep: bool,
 }
 
@@ -103,10 +112,15 @@ impl Default for SimulationControl {
             paused: false,
             pending_steps: 0,
             speed: 1.0,
-            drive_fixed_timestep: true,
+            drive_fixed_timestep: false,
         }
     }
 }
+
+/// A [`SimulationControl::speed`] that is negative or not a number.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("SimulationControl::speed must be a number >= 0 (0 pauses), got {0}")]
+pub struct BadSpeed(pub f64);
 
 impl SimulationControl {
     /// Stop stepping.
@@ -124,15 +138,38 @@ impl SimulationControl {
     pub fn step_once(&mut self) {
         self.pending_steps += 1;
     }
+
+    /// Control that drives `Time<Fixed>` at `speed` mission seconds per real second.
+    pub fn driving(speed: f64) -> Result<Self, BadSpeed> {
+        let mut c = Self {
+            drive_fixed_timestep: true,
+            ..Self::default()
+        };
+        c.set_speed(speed)?;
+        Ok(c)
+    }
+
+    /// Set the speed: mission seconds per real second, 0 to pause; negative or NaN is an error
+    /// (and leaves the speed as it was).
+    pub fn set_speed(&mut self, speed: f64) -> Result<(), BadSpeed> {
+        if speed.is_nan() || speed < 0.0 {
+            return Err(BadSpeed(speed));
+        }
+        self.speed = speed;
+        Ok(())
+    }
 }
 
 /// Run one [`SwarmStep`] unless the mission has ended or [`SimulationControl`] holds it.
+///
+/// A speed of 0 pauses (as [`SimulationControl::paused`] does); a negative or NaN speed, which
+/// [`SimulationControl::set_speed`] refuses but a direct write can set, pauses too.
 pub fn run_step(world: &mut World) {
     if world.resource::<Mission>().ended.is_some() {
         return;
     }
     if let Some(mut c) = world.get_resource_mut::<SimulationControl>()
-        && c.paused
+        && (c.paused || !(c.speed > 0.0))
     {
         if c.pending_steps == 0 {
             return;
@@ -152,7 +189,9 @@ pub fn sync_fixed_timestep(
     if !(control.drive_fixed_timestep && control.speed.is_finite() && control.speed > 0.0) {
         return;
     }
-    let want = std::time::Duration::from_secs_f64((p.step_s / control.speed).max(1e-6));
+    // A tiny speed asks for a timestep longer than a Duration holds: the longest one.
+    let want = std::time::Duration::try_from_secs_f64((p.step_s / control.speed).max(1e-6))
+        .unwrap_or(std::time::Duration::MAX);
     if time.timestep() != want {
         time.set_timestep(want);
     }

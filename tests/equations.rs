@@ -581,6 +581,8 @@ fn constraints<'a>(
         obstacles,
         others,
         hard,
+        viable: None,
+        returning: false,
     }
 }
 

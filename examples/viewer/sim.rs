@@ -56,11 +56,10 @@ pub fn mission_plugins(scenario: &Scenario) -> Result<SwarmSearchPlugins, String
 pub fn add_mission(app: &mut App, plugins: SwarmSearchPlugins, scenario: &Scenario, args: &Args) {
     app.add_plugins(plugins);
     let step_s = app.world().resource::<Params>().step_s;
-    set_steps_per_second(
-        &mut app.world_mut().resource_mut::<SimulationControl>(),
-        step_s,
-        args.speed,
-    );
+    let mut control = app.world_mut().resource_mut::<SimulationControl>();
+    // The viewer's window is the mission's own app: its fixed tick is the mission's pace.
+    control.drive_fixed_timestep = true;
+    set_steps_per_second(&mut control, step_s, args.speed);
     app.configure_sets(
         Update,
         (ViewerSystems::Controls, ViewerSystems::Draw).chain(),

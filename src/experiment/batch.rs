@@ -281,7 +281,7 @@ pub enum BatchError {
         /// Its seed.
         seed: u64,
         /// Why.
-        source: crate::world::GenerateError,
+        source: crate::prepared::SetupError,
     },
     /// Thread pool.
     #[error("cannot start {0} worker threads")]

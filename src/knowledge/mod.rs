@@ -205,3 +205,9 @@ pub struct DiscLog {
 pub fn per_uav_map_bytes(cells: u64, uavs: u64) -> u64 {
     cells * uavs * crate::scenario::PER_UAV_BYTES_PER_CELL
 }
+
+/// Where the contacts of `contacts` (a UAV's, in id order) are expected at step `k`, into `out`.
+pub fn contact_positions(contacts: &[Contact], k: u32, out: &mut Vec<DVec2>) {
+    out.clear();
+    out.extend(contacts.iter().map(|c| c.predicted(k)));
+}

@@ -639,7 +639,7 @@ impl ProbabilityMap {
     /// summation order is fixed by the code, not by the vector width, so the sum is the same on
     /// every machine.
     #[inline(always)]
-    pub fn account_search(&mut self, start: usize, removed: &[f32]) {
+    pub(crate) fn account_search(&mut self, start: usize, removed: &[f32]) {
         if !self.tracking {
             return;
         }
@@ -681,7 +681,7 @@ impl ProbabilityMap {
     /// round `centre` (cut at 3 sigma, normalised over the on-map cells it reaches): a contact
     /// the swarm has lost track of goes back into the map it searches. Nothing when no cell is
     /// reached or `mass` is not positive.
-    pub fn add_blob(&mut self, centre: DVec2, sigma: f64, mass: f64) {
+    pub(crate) fn add_blob(&mut self, centre: DVec2, sigma: f64, mass: f64) {
         if !(mass > 0.0 && sigma > 0.0) {
             return;
         }

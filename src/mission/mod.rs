@@ -36,3 +36,13 @@ impl Mission {
         crate::methods::method_label(self.prior, &self.planner)
     }
 }
+
+/// Who decides the moves of Returning UAVs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Resource, Default)]
+pub enum ReturnHandling {
+    /// The core: repulsions plus the unit return attraction (MODEL.md section 2), eq. (13).
+    #[default]
+    BuiltIn,
+    /// The planner sets `Steering::next` for Returning UAVs too (still checked against eq. 2).
+    Planner,
+}

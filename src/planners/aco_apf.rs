@@ -9,7 +9,6 @@ use super::PluginPlanner;
 use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_in_order};
 use crate::knowledge::Known;
 use crate::maps::{CoverageMap, Crescents, PheromoneMap, ProbabilityMap, SensorKernel, cell_index};
-use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{
@@ -25,8 +24,7 @@ use bevy_ecs::prelude::*;
 use glam::{DVec2, IVec2};
 use rand::RngExt;
 
-/// |F| at or below this counts as "no APF information".
-pub const FORCE_EPS: f64 = 1e-12;
+pub use crate::planning::forces::FORCE_EPS;
 
 /// The paper's planner.
 #[derive(Debug, Clone, Copy, Default)]
@@ -118,7 +116,6 @@ pub fn decide(
     p: Res<Params>,
     known: Known,
     crescents: Option<Res<Crescents>>,
-    mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
@@ -164,7 +161,6 @@ pub fn decide(
                 }
             }
         };
-        rec.decision(kind);
         steer.next = Some(next);
         steer.kind = kind;
     }

@@ -13,7 +13,6 @@ use super::{MoveContext, PluginPlanner};
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::Known;
 use crate::maps::{Crescents, ProbabilityMap};
-use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice};
@@ -131,7 +130,6 @@ pub fn decide(
     p: Res<Params>,
     known: Known,
     crescents: Res<Crescents>,
-    mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
 ) {
@@ -162,7 +160,6 @@ pub fn decide(
                 DecisionKind::Planned,
             ),
         };
-        rec.decision(kind);
         moves.commit(id.0, uav.cell + next);
         steer.next = Some(next);
         steer.kind = kind;

@@ -14,7 +14,6 @@ use super::navigate::{Course, NavGrid, Navigator};
 use super::{MoveContext, PluginPlanner};
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::Known;
-use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice};
@@ -213,7 +212,6 @@ pub fn decide(
     p: Res<Params>,
     mut state: ResMut<LawnmowerState>,
     known: Known,
-    mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
 ) {
@@ -279,7 +277,6 @@ pub fn decide(
         if goal.is_none() && !chasing {
             steer.request_return = true;
         }
-        rec.decision(kind);
         moves.commit(id.0, uav.cell + next);
         steer.next = Some(next);
         steer.kind = kind;

@@ -35,7 +35,6 @@ pub mod tour;
 pub use common::{MoveContext, Sightings};
 
 use bevy_app::{App, Plugin};
-use bevy_ecs::prelude::Resource;
 use std::sync::Arc;
 
 /// A planner, as methods name it: what fills the decision stage of a mission.
@@ -85,15 +84,7 @@ impl<T: PluginPlanner> Planner for T {
 /// A shared planner, as a [`crate::methods::Method`] holds it.
 pub type PlannerRef = Arc<dyn Planner>;
 
-/// Who decides the moves of Returning UAVs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Resource, Default)]
-pub enum ReturnHandling {
-    /// The core: repulsions plus the unit return attraction (MODEL.md section 2), eq. (13).
-    #[default]
-    BuiltIn,
-    /// The planner sets `Steering::next` for Returning UAVs too (still checked against eq. 2).
-    Planner,
-}
+pub use crate::mission::ReturnHandling;
 
 /// The planner named in a scenario whose planner the host app brings itself: the group then
 /// has no built-in planner, and the app adds its own to `SwarmSystems::Decision`.

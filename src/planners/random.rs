@@ -4,7 +4,6 @@
 
 use super::{MoveContext, PluginPlanner};
 use crate::agents::{Steering, Uav, UavId, UavMode, UavRng, flying_in_order};
-use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::DecisionKind;
@@ -34,7 +33,6 @@ impl Plugin for RandomWalk {
 pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
-    mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering, &mut UavRng)>,
 ) {
@@ -55,7 +53,6 @@ pub fn decide(
                 DecisionKind::Planned,
             ),
         };
-        rec.decision(kind);
         moves.commit(id.0, uav.cell + next);
         steer.next = Some(next);
         steer.kind = kind;

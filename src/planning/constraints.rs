@@ -1,6 +1,12 @@
 //! The candidate set S_op of eq. (2) and its fallbacks (MODEL.md section 2).
+//!
+//! A move is allowed when it is a neighbour offset within phi_max of the heading (S_p), ends on
+//! the map, R_safe from every obstacle boundary (S_o) and from every other flying UAV (S_u), and
+//! (with the world's [`ViableSet`]) ends in a state from which the UAV can fly on for ever under
+//! S_p, the map and S_o: a UAV is never led into a cell that leaves it no allowed move.
 
 use super::moves::{NEIGHBOURS, angle_between, centre, move_angle, on_map};
+use super::viable::ViableSet;
 use crate::world::Obstacle;
 use glam::{DVec2, IVec2};
 
@@ -32,6 +38,33 @@ pub struct ConstraintInput<'a> {
     pub others: &'a [DVec2],
     /// Whether S_o and S_u are hard constraints.
     pub hard: bool,
+    /// The viability kernel of S_p, the map and S_o (with hard constraints).
+    pub viable: Option<&'a ViableSet>,
+    /// Whether the UAV is Returning: its kernel ends in the cells it lands in.
+    pub returning: bool,
+}
+
+/// Whether the move `d` from `cell` (heading `heading`) is in S_op: a neighbour offset within
+/// phi_max of the heading, on the map and, with hard constraints, into the viability kernel
+/// (or R_safe from every obstacle without one) and R_safe from every other flying UAV.
+pub fn allowed(cell: IVec2, heading: f64, d: IVec2, c: &ConstraintInput) -> bool {
+    NEIGHBOURS.contains(&d)
+        && angle_between(move_angle(d), heading) <= c.phi_max + ANGLE_EPS
+        && on_map(cell + d, c.width, c.height)
+        && safe(cell, d, c)
+}
+
+/// S_o (or the kernel) and S_u for a move already within S_p and on the map.
+fn safe(cell: IVec2, d: IVec2, c: &ConstraintInput) -> bool {
+    if !c.hard {
+        return true;
+    }
+    let p = centre(cell + d);
+    let static_ok = match c.viable {
+        Some(v) => v.allows(cell, d, c.returning),
+        None => clear_of(c.obstacles, p, c.r_safe),
+    };
+    static_ok && c.others.iter().all(|o| o.distance(p) >= c.r_safe)
 }
 
 /// Smallest distance from `p` to an obstacle boundary (infinite with none): the fold of
@@ -59,11 +92,14 @@ pub fn clear_of(obstacles: &[Obstacle], p: DVec2, margin: f64) -> bool {
 }
 
 /// S_op for a UAV at `cell` heading `heading` (eq. 2): within phi_max of the heading (S_p), on the
-/// map, at least R_safe from every obstacle boundary (S_o) and every other flying UAV (S_u).
+/// map, at least R_safe from every obstacle boundary (S_o) and every other flying UAV (S_u), and
+/// into the viability kernel ([`allowed`]).
 ///
-/// When no move satisfies them all: the on-map move within phi_max of largest clearance (and,
-/// when the obstacles leave R_safe but another UAV does not, the one farthest from the nearest
-/// UAV), or, when none is within phi_max (at a wall), the on-map move of smallest turn.
+/// When no move satisfies them all (another UAV is too close): among the moves into the kernel,
+/// the one farthest from the nearest UAV; without one (a UAV outside the kernel, or no kernel),
+/// the on-map move within phi_max of largest clearance (and, when the obstacles leave R_safe but
+/// another UAV does not, the one farthest from the nearest UAV), or, when none is within phi_max
+/// (at a wall), the on-map move of smallest turn.
 pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> CandidateSet {
     let turn = |d: IVec2| angle_between(move_angle(d), heading);
     let in_p: Vec<IVec2> = NEIGHBOURS
@@ -71,13 +107,7 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         .copied()
         .filter(|&d| turn(d) <= c.phi_max + ANGLE_EPS && on_map(cell + d, c.width, c.height))
         .collect();
-    let safe = |d: &IVec2| {
-        let p = centre(cell + *d);
-        !c.hard
-            || (clear_of(c.obstacles, p, c.r_safe)
-                && c.others.iter().all(|o| o.distance(p) >= c.r_safe))
-    };
-    let options: Vec<IVec2> = in_p.iter().copied().filter(safe).collect();
+    let options: Vec<IVec2> = in_p.iter().copied().filter(|&d| safe(cell, d, c)).collect();
     if !options.is_empty() {
         return CandidateSet::Options(options);
     }
@@ -87,6 +117,7 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         // R_safe; then the largest clearance, the smallest turn, neighbour order. Without a UAV
         // within R_safe this is the largest clearance, as eq. (2)'s fallback always was.
         // (`max_by` would keep the last of equals: a fold keeps the first.)
+        // With a kernel, a move into it comes first: it keeps S_o for good.
         let key = |d: IVec2| {
             let p = centre(cell + d);
             let clear = clearance(c.obstacles, p);
@@ -95,7 +126,14 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
                 .iter()
                 .map(|o| o.distance(p))
                 .fold(f64::INFINITY, f64::min);
-            [clear.min(c.r_safe), apart.min(c.r_safe), clear, -turn(d)]
+            let kernel = c.viable.is_some_and(|v| v.allows(cell, d, c.returning));
+            [
+                f64::from(u8::from(kernel)),
+                clear.min(c.r_safe),
+                apart.min(c.r_safe),
+                clear,
+                -turn(d),
+            ]
         };
         let best = in_p[1..].iter().copied().fold(in_p[0], |best, d| {
             let (kb, kd) = (key(best), key(d));
@@ -109,12 +147,14 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         });
         return CandidateSet::Fallback(best);
     }
+    // No on-map move within the turn limit: the on-map move of smallest turn. Validation keeps
+    // maps at least 8 x 8, so there is one; were there none, the UAV would not move.
     let best = NEIGHBOURS
         .iter()
         .copied()
         .filter(|&d| on_map(cell + d, c.width, c.height))
         .min_by(|a, b| turn(*a).total_cmp(&turn(*b)))
-        .expect("a map of at least 2x2 cells leaves every cell a neighbour");
+        .unwrap_or(IVec2::ZERO);
     CandidateSet::Fallback(best)
 }
 

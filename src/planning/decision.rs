@@ -5,7 +5,8 @@ use super::moves::{angle_between, angle_to, move_angle};
 use glam::{DVec2, IVec2};
 use serde::{Deserialize, Serialize};
 
-/// Which rule chose a move.
+/// Which rule chose a move: a label the planner sets and the core counts in the decision
+/// shares. It never decides whether a move is checked: the core checks every move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DecisionKind {
@@ -23,7 +24,8 @@ pub enum DecisionKind {
     /// A planner of your own chose it, and the core found it allowed.
     #[default]
     Custom,
-    /// A planner of your own chose no move or one eq. (2) forbids: the core replaced it.
+    /// The move set (by any planner or host system) was missing, not a neighbour offset, or one
+    /// eq. (2) forbids: the core replaced it. Only the core sets this kind.
     Overridden,
 }
 
@@ -42,12 +44,6 @@ impl DecisionKind {
     /// Its index in [`Self::ALL`].
     pub fn index(self) -> usize {
         self as usize
-    }
-
-    /// Whether a built-in rule chose the move from the candidate set (so the core need not
-    /// check it again).
-    pub fn trusted(self) -> bool {
-        !matches!(self, Self::Custom | Self::Overridden)
     }
 }
 

@@ -3,6 +3,10 @@
 use crate::world::Obstacle;
 use glam::DVec2;
 
+/// |F| at or below this counts as "no APF information" (no force acts: eq. 13 does not
+/// decide).
+pub const FORCE_EPS: f64 = 1e-12;
+
 /// Magnitude of a repulsion at boundary distance `d` (eq. 10's law):
 /// clamp((R_safe / d)^2, (R_safe / R_rep)^2, 1) for d <= R_rep, else 0. Inside (d <= 0): 1.
 #[inline]

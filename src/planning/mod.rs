@@ -5,9 +5,12 @@ pub mod constraints;
 pub mod decision;
 pub mod forces;
 pub mod geodesic;
+pub mod home_course;
+pub mod move_context;
 pub mod moves;
 pub mod reach;
 mod sweeps;
+pub mod viable;
 
 /// `n` discs of radius 1 to 8 at random on a `w` x `h` map: the dense, overlapping obstacle
 /// fields the connectivity and distance tests run on.

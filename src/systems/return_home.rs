@@ -6,12 +6,12 @@
 
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::Known;
-use crate::metrics::Recorder;
 use crate::mission::Mission;
-use crate::planners::{MoveContext, ReturnHandling};
+use crate::mission::ReturnHandling;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice, straightest};
 use crate::planning::forces::{ForceInput, total_force};
+use crate::planning::move_context::MoveContext;
 use crate::planning::moves::{centre, move_length};
 use crate::scenario::{Params, ReturnPath};
 use crate::systems::order::InIdOrder;
@@ -19,7 +19,7 @@ use bevy_ecs::prelude::*;
 use glam::{DVec2, IVec2};
 
 /// |F| at or below this counts as no force (as the paper's planner counts it).
-const FORCE_EPS: f64 = crate::planners::aco_apf::FORCE_EPS;
+const FORCE_EPS: f64 = crate::planning::forces::FORCE_EPS;
 
 /// The unit return attraction of a UAV at `cell`: down the geodesic field, or straight to the
 /// nearest airport.
@@ -85,7 +85,6 @@ pub fn steer_home(
     mission: Res<Mission>,
     p: Res<Params>,
     handling: Res<ReturnHandling>,
-    mut rec: ResMut<Recorder>,
     known: Known,
     mut uav_order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
@@ -113,9 +112,8 @@ pub fn steer_home(
             continue;
         }
         let known_here = known.contacts(id.0);
-        crate::planners::common::contact_positions(known_here, mission.step, &mut contacts);
+        crate::knowledge::contact_positions(known_here, mission.step, &mut contacts);
         let (next, kind) = return_move(&mission, &p, &mut moves, id.0, uav, &mut steer, &contacts);
-        rec.decision(kind);
         steer.next = Some(next);
         steer.kind = kind;
     }

@@ -1,91 +1,159 @@
-//! The core's check of every move a planner of your own chose (MODEL.md section 2): eq. (2)'s
-//! hard constraints hold whatever the planner. A move that is not a neighbour offset is an error
-//! naming the UAV; a forbidden move, or none, is replaced by an allowed one and counted as
-//! overridden; with no allowed move the fallback flies, as for every planner.
+//! The core's check of every move, at the moment it is applied (MODEL.md section 2): eq. (2)'s
+//! hard constraints hold whatever the planner, whatever a host system wrote, and whatever the
+//! planner claims about its move ([`Steering::kind`] is a label, never a pass).
+//!
+//! [`checked_move`] is called by the movement stage for each flying UAV in index order, just
+//! before the UAV moves, against the cells the UAVs before it have just moved to: a move is
+//! applied only when [`allowed`](crate::planning::constraints::allowed) (a neighbour offset
+//! within the turn limit, on the map, into the viability kernel of the static constraints and
+//! R_safe from every other flying UAV); anything else is replaced by the allowed move nearest in
+//! direction (or, with none, the fallback) and reported as a [`MoveOverridden`] message. A
+//! Returning UAV whose move would leave it less resource than its distance home plus a margin
+//! flies the shortest course home the turn limit allows instead
+//! ([`crate::planning::home_course`]).
 
-use crate::agents::{Steering, Uav, UavId, flying_in_order};
-use crate::metrics::Recorder;
+use crate::agents::{Steering, Uav, UavMode};
 use crate::mission::Mission;
-use crate::planners::MoveContext;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice, straightest};
-use crate::planning::moves::NEIGHBOURS;
+use crate::planning::home_course::{HomeQuery, course_home};
+use crate::planning::move_context::MoveContext;
+use crate::planning::moves::{NEIGHBOURS, move_length};
 use crate::scenario::Params;
-use crate::systems::order::InIdOrder;
-use bevy_ecs::error::BevyError;
-use bevy_ecs::prelude::*;
+use crate::systems::mission_state::distance_home;
+use bevy_ecs::prelude::Message;
 use glam::IVec2;
 
-/// A planner set a move that is not one of the eight neighbour offsets.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "step {step}: UAV {uav}'s Steering::next is ({}, {}), not a neighbour offset \
-     (x and y each in -1..=1, not both 0); it was replaced by an allowed move",
-    next.x, next.y
-)]
-pub struct BadMove {
+/// Cells of resource a Returning UAV keeps beyond its distance home before the core flies it
+/// the shortest course home the turn limit allows (at least `uavs.e_reserve`): about a U-turn
+/// under a 45-degree turn limit.
+pub const RETURN_MARGIN: f64 = 8.0;
+
+/// Why the core replaced a move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    /// No move was set (`Steering::next` was `None`).
+    Missing,
+    /// The move was not one of the eight neighbour offsets (x and y each in -1..=1, not both 0).
+    NotANeighbour,
+    /// The move broke eq. (2): past the turn limit, off the map, into a no-fly zone's margin or
+    /// a state from which no allowed move goes on, or within R_safe of another UAV.
+    Forbidden,
+    /// A Returning UAV's move would have left it less resource than its way home needs.
+    ReturnReserve,
+}
+
+/// The core replaced the move of a UAV (one message a replaced move).
+#[derive(Message, Debug, Clone, Copy, PartialEq)]
+pub struct MoveOverridden {
     /// The UAV's index.
     pub uav: u32,
     /// The step.
     pub step: u32,
-    /// What the planner wrote.
-    pub next: IVec2,
+    /// What `Steering::next` held.
+    pub wanted: Option<IVec2>,
+    /// The move applied instead.
+    pub applied: IVec2,
+    /// Why.
+    pub reason: Rejection,
 }
 
-/// Check the moves of every flying UAV whose move no built-in rule chose, in index order.
-///
-/// Returns the first [`BadMove`] (after replacing every bad move), which Bevy's error handler
-/// reports (it panics by default; an app may set another handler).
-pub fn enforce_constraints(
-    mission: Res<Mission>,
-    p: Res<Params>,
-    mut rec: ResMut<Recorder>,
-    mut order: InIdOrder<UavId>,
-    mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
-) -> Result<(), BevyError> {
-    let order = order.entities();
-    let unchecked = |(_, u, s): (&UavId, &Uav, &Steering)| u.mode.flying() && !s.kind.trusted();
-    if !order.iter().any(|&(_, e)| uavs.get(e).is_ok_and(unchecked)) {
-        return Ok(());
+/// The move the core applies for flying UAV `id` (wanted: `steer.next`), the kind it counts,
+/// and why it replaced the wanted move, if it did. `moves` holds the other flying UAVs where
+/// they are now (those moved earlier this step at their new cells).
+pub fn checked_move(
+    mission: &Mission,
+    p: &Params,
+    moves: &mut MoveContext,
+    id: u32,
+    uav: &Uav,
+    steer: &Steering,
+) -> (IVec2, DecisionKind, Option<Rejection>) {
+    let wanted = steer.next;
+    // A planner's own label for an allowed move is kept, but no planner can claim the core's
+    // replacement.
+    let label = match steer.kind {
+        DecisionKind::Overridden => DecisionKind::Custom,
+        k => k,
+    };
+    let valid = wanted.filter(|d| NEIGHBOURS.contains(d));
+    let reserve = uav.mode == UavMode::Returning && p.switches.hard_constraints;
+    if let Some(d) = valid
+        && moves.allows(id, uav, d)
+        && !(reserve && short_of_home(mission, p, uav, d))
+    {
+        return (d, label, None);
     }
-    let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
-    let mut moves = MoveContext::new(&p, &mission, flying);
-    let mut first_error = None;
-    for &(_, e) in order {
-        let Ok((id, uav, mut steer)) = uavs.get_mut(e) else {
-            continue;
-        };
-        if !uav.mode.flying() || steer.kind.trusted() {
-            continue;
+    let reason = match (wanted, valid) {
+        (None, _) => Rejection::Missing,
+        (Some(_), None) => Rejection::NotANeighbour,
+        (Some(_), Some(d)) if moves.allows(id, uav, d) => Rejection::ReturnReserve,
+        _ => Rejection::Forbidden,
+    };
+    let (next, kind) = match moves.candidates(id, uav) {
+        CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
+        CandidateSet::Options(opts) => {
+            let mut next = match wanted {
+                Some(d) if d != IVec2::ZERO => apf_choice(&opts, d.as_dvec2(), uav.heading),
+                _ => straightest(&opts, uav.heading),
+            };
+            if reserve && short_of_home(mission, p, uav, next) {
+                next = homeward(mission, p, uav, &opts);
+            }
+            (next, DecisionKind::Overridden)
         }
-        let wanted = steer.next;
-        if let Some(d) = wanted
-            && !NEIGHBOURS.contains(&d)
-            && first_error.is_none()
+    };
+    (next, kind, Some(reason))
+}
+
+/// Whether the move `d` leaves a Returning UAV less resource than its distance home from the
+/// cell it reaches plus the margin ([`RETURN_MARGIN`], at least `uavs.e_reserve`).
+fn short_of_home(mission: &Mission, p: &Params, uav: &Uav, d: IVec2) -> bool {
+    let left = uav.resource - move_length(d);
+    left < distance_home(mission, p, uav.cell + d) + RETURN_MARGIN.max(p.switches.e_reserve)
+}
+
+/// The first move of the shortest course home the turn limit allows
+/// ([`crate::planning::home_course`]) when it is allowed, else [`descent`].
+fn homeward(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
+    if let Some(viable) = &mission.prepared.viable {
+        let distance = |c: IVec2| distance_home(mission, p, c);
+        let q = HomeQuery {
+            viable,
+            airports: &mission.prepared.world.airports,
+            land_radius: p.land_radius,
+            phi_max: p.phi_max,
+            distance: &distance,
+        };
+        if let Some((d, _)) = course_home(&q, uav.cell, uav.heading)
+            && opts.contains(&d)
         {
-            first_error = Some(BadMove {
-                uav: id.0,
-                step: mission.step,
-                next: d,
-            });
+            return d;
         }
-        let (next, kind) = match moves.candidates(id.0, uav) {
-            CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
-            CandidateSet::Options(opts) => match wanted {
-                Some(d) if opts.contains(&d) => (d, DecisionKind::Custom),
-                Some(d) if d != IVec2::ZERO => (
-                    apf_choice(&opts, d.as_dvec2(), uav.heading),
-                    DecisionKind::Overridden,
-                ),
-                _ => (straightest(&opts, uav.heading), DecisionKind::Overridden),
-            },
-        };
-        rec.decision(kind);
-        steer.next = Some(next);
-        steer.kind = kind;
     }
-    match first_error {
-        Some(e) => Err(e.into()),
-        None => Ok(()),
+    descent(mission, p, uav, opts)
+}
+
+/// The allowed move that brings the UAV nearest home (least distance home from the cell it
+/// reaches), ties to the smallest turn then neighbour order.
+fn descent(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
+    let mut best = opts[0];
+    let mut key = distance_home(mission, p, uav.cell + best);
+    for &d in &opts[1..] {
+        let k = distance_home(mission, p, uav.cell + d);
+        if k < key {
+            best = d;
+            key = k;
+        }
+    }
+    let ties: Vec<IVec2> = opts
+        .iter()
+        .copied()
+        .filter(|&d| distance_home(mission, p, uav.cell + d) == key)
+        .collect();
+    if ties.len() > 1 {
+        straightest(&ties, uav.heading)
+    } else {
+        best
     }
 }

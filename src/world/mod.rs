@@ -51,6 +51,24 @@ pub struct Airport {
     pub pos: DVec2,
 }
 
+/// The cell and heading each of `uav_count` UAVs takes off with: UAV i from airport
+/// i mod N_airports, in the airport's cell, heading for the map's centre.
+pub fn launch_states(world: &WorldSpec, uav_count: u32) -> Vec<(glam::IVec2, f64)> {
+    let centre = DVec2::new(f64::from(world.width), f64::from(world.height)) / 2.0;
+    let n = world.airports.len().max(1);
+    (0..uav_count as usize)
+        .filter_map(|i| world.airports.get(i % n))
+        .map(|&pos| {
+            let cell = glam::IVec2::new(
+                (pos.x.floor() as i32).clamp(0, world.width as i32 - 1),
+                (pos.y.floor() as i32).clamp(0, world.height as i32 - 1),
+            );
+            let to_centre = centre - pos;
+            (cell, libm::atan2(to_centre.y, to_centre.x))
+        })
+        .collect()
+}
+
 /// A resolved world: what the generator produced or the file listed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorldSpec {

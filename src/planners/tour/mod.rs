@@ -37,7 +37,6 @@ use super::{MoveContext, PluginPlanner, Sightings};
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
 use crate::knowledge::{Contact, Knowledge, Known};
 use crate::maps::Crescents;
-use crate::metrics::Recorder;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice};
@@ -453,7 +452,6 @@ pub fn decide(
     known: Known,
     crescents: Res<Crescents>,
     mut state: ResMut<TourState>,
-    mut rec: ResMut<Recorder>,
     mut order: InIdOrder<UavId>,
     mut uavs: Query<(&UavId, &Uav, &mut Steering)>,
 ) {
@@ -614,7 +612,6 @@ pub fn decide(
                 &mut steer,
                 &free_targets,
             );
-            rec.decision(kind);
             moves.commit(id.0, uav.cell + next);
             steer.next = Some(next);
             steer.kind = kind;
@@ -663,7 +660,6 @@ pub fn decide(
                 }
             },
         };
-        rec.decision(kind);
         moves.commit(id.0, uav.cell + next);
         steer.next = Some(next);
         steer.kind = kind;
