@@ -371,13 +371,53 @@ impl Env {
     }
 
     /// The finished mission as `swarmsearch.run` returns it (needs `record=True` for its
-    /// series; `None` before the end).
-    fn summary<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+    /// series; `None` before the end). `planner` names who flew it (the summary's `planner`,
+    /// and its `method` as `prior+planner`; `None`: the built-in planner's names).
+    #[pyo3(signature = (planner=None))]
+    fn summary<'py>(
+        &mut self,
+        py: Python<'py>,
+        planner: Option<String>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let name = self.sim.cfg.scenario.name.clone();
         match self.sim.driver.output(0.0) {
-            Some(out) => Ok(Some(output_dict(py, &name, &out)?)),
+            Some(mut out) => {
+                if let Some(p) = planner {
+                    out.summary.method = format!("{}+{p}", out.summary.prior);
+                    out.summary.planner = p;
+                }
+                Ok(Some(output_dict(py, &name, &out)?))
+            }
             None => Ok(None),
         }
+    }
+
+    /// The finished mission as a row of a batch's `runs.csv` (world `world`, method `label`);
+    /// `None` before the end.
+    fn run_row<'py>(
+        &mut self,
+        py: Python<'py>,
+        world: u32,
+        label: String,
+    ) -> PyResult<Option<(Bound<'py, PyAny>, f64)>> {
+        let Some(out) = self.sim.driver.output(0.0) else {
+            return Ok(None);
+        };
+        let row = crate::runs::row_of(world, &label, &out.summary)?;
+        Ok(Some((pythonize::pythonize(py, &row)?, out.summary.wall_ms)))
+    }
+
+    /// A copy of the mission at this decision point (see `Sim::fork`).
+    fn fork(&self, py: Python<'_>) -> Self {
+        let sim = &self.sim;
+        Self {
+            sim: py.detach(|| sim.fork()),
+        }
+    }
+
+    /// The mission's progress (see `Sim::progress`).
+    fn progress(&self) -> [f32; 4] {
+        self.sim.progress()
     }
 
     /// The finished mission's `tracks.csv`, byte for byte as `swarmsearch run` writes it
@@ -538,10 +578,11 @@ impl VecEnv {
     }
 
     /// Reset every environment onto the worlds of the batch with base seed `base`: environment
-    /// i flies world i; each environment that finishes a mission then takes the batch's next
-    /// unflown world (N, N + 1, ... in the order they finish; environments in index order
-    /// within a step).
-    fn reset<'py>(&mut self, py: Python<'py>, base: u64) -> PyResult<ObsArrays<'py>> {
+    /// i flies world `first + i`; each environment that finishes a mission then takes the
+    /// batch's next unflown world (`first + N`, ... in the order they finish; environments in
+    /// index order within a step).
+    #[pyo3(signature = (base, first=0))]
+    fn reset<'py>(&mut self, py: Python<'py>, base: u64, first: u64) -> PyResult<ObsArrays<'py>> {
         let n = self.sims.len();
         self.pending.fill_with(|| None);
         self.ahead.clear();
@@ -550,13 +591,13 @@ impl VecEnv {
         py.detach(|| {
             let tasks: Vec<_> = sims.iter_mut().enumerate().collect();
             workers
-                .run_building(tasks, |(i, s)| s.reset_batch(base, i as u64))
+                .run_building(tasks, |(i, s)| s.reset_batch(base, first + i as u64))
                 .into_iter()
                 .collect::<Result<(), String>>()
         })
         .map_err(value_error)?;
         self.base = base;
-        self.next_world = n as u64;
+        self.next_world = first + n as u64;
         self.fill_ahead();
         Ok(self.observe(py))
     }
@@ -681,6 +722,40 @@ impl VecEnv {
             array(py, &[n], timed_out),
             array(py, &[n], was_reset),
         ))
+    }
+
+    /// Stop the threads and drop the missions: the Python class refuses every later call.
+    fn close(&mut self) {
+        self.ahead.clear();
+        self.pending.clear();
+        self.sims.clear();
+        if let Ok(w) = Workers::new(1) {
+            // The old workers' drop joins their threads.
+            self.workers = w;
+        }
+    }
+
+    /// Each environment's outcome so far: (captured, targets, coverage, steps, landed, lost),
+    /// one array each.
+    #[allow(clippy::type_complexity)]
+    fn outcomes(&self) -> (Vec<u32>, Vec<u32>, Vec<f64>, Vec<u32>, Vec<u32>, Vec<u32>) {
+        let mut out = (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for s in &self.sims {
+            let (c, t, cov, k, l, lost) = s.outcome();
+            out.0.push(c);
+            out.1.push(t);
+            out.2.push(cov);
+            out.3.push(k);
+            out.4.push(l);
+            out.5.push(lost);
+        }
+        out
+    }
+
+    /// Each environment's progress (see `Sim::progress`), (env, 4).
+    fn progress<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f32>> {
+        let v: Vec<f32> = self.sims.iter().flat_map(|s| s.progress()).collect();
+        array(py, &[self.sims.len(), 4], v)
     }
 
     /// The built-in planner's actions (env, agent), -1 where it has none.

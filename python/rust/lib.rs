@@ -24,13 +24,14 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 #[pyfunction]
 fn names() -> (Vec<&'static str>, Vec<&'static str>, Vec<&'static str>) {
     (
-        swarmsearch::methods::METHODS
+        swarmsearch::methods::PRIORS
             .iter()
             .map(|m| m.name())
             .collect(),
         swarmsearch::planners::PLANNERS
             .iter()
             .map(|p| p.name())
+            .chain([swarmsearch::planners::EXTERNAL])
             .collect(),
         swarmsearch::scenario::builtin_names().collect(),
     )
@@ -45,6 +46,18 @@ fn moves() -> Vec<(i32, i32)> {
         .collect()
 }
 
+/// The benchmark suite: (scenarios, methods, report seeds, runs per seed).
+#[pyfunction]
+fn bench_suite() -> (Vec<&'static str>, Vec<&'static str>, Vec<u64>, u32) {
+    use swarmsearch::bench;
+    (
+        bench::SCENARIOS.to_vec(),
+        bench::METHODS.to_vec(),
+        bench::REPORT_SEEDS.to_vec(),
+        bench::RUNS_PER_SEED,
+    )
+}
+
 /// Seed of world `index` of a batch with base seed `base` (the `world_seed` of `runs.csv`).
 #[pyfunction]
 fn world_seed(base: u64, index: u64) -> u64 {
@@ -55,6 +68,8 @@ fn world_seed(base: u64, index: u64) -> u64 {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::batch, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::summarise_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_suite, m)?)?;
     m.add_function(wrap_pyfunction!(names, m)?)?;
     m.add_function(wrap_pyfunction!(moves, m)?)?;
     m.add_function(wrap_pyfunction!(world_seed, m)?)?;

@@ -7,11 +7,14 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::Path;
-use swarmsearch::experiment::{BatchSpec, run_batch, summarise};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use swarmsearch::experiment::batch::{RunResult, Sink, run_batch_with};
+use swarmsearch::experiment::{BatchSpec, RunRow, summarise};
 use swarmsearch::methods::Method;
 use swarmsearch::metrics::{Event, Recorder, Recording};
 use swarmsearch::prepared::PreparedWorld;
-use swarmsearch::runner::{MissionOutput, run_mission};
+use swarmsearch::runner::{MissionOutput, RunSummary, run_mission};
 
 fn column<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
     PyArray1::from_vec(py, v)
@@ -175,7 +178,7 @@ pub fn batch<'py>(
             m.name().to_string()
         }
         None if names.iter().any(|n| n == "tpm") => "tpm".into(),
-        None => names[0].clone(),
+        None => names[names.len() - 1].clone(),
     };
     let seeds = seeds.unwrap_or_else(|| vec![s.seed]);
     if seeds.is_empty() {
@@ -208,8 +211,31 @@ pub fn batch<'py>(
         steps: false,
         example: false,
     };
-    // The worlds run on `jobs` threads with the GIL released: other Python threads go on.
-    let results = py.detach(|| run_batch(&spec, &())).map_err(value_error)?;
+    // The worlds run on `jobs` threads with the GIL released: other Python threads go on. The
+    // calling thread polls Python's signal handlers meanwhile, so that Ctrl-C stops the batch:
+    // the missions under way finish, no other starts, and the handler's exception is raised.
+    let stop = Interrupt(AtomicBool::new(false));
+    let mut raised: Option<PyErr> = None;
+    let results = py.detach(|| {
+        std::thread::scope(|scope| {
+            let job = scope.spawn(|| run_batch_with(&spec, &(), &|_, _| false, &stop));
+            while !job.is_finished() {
+                std::thread::sleep(Duration::from_millis(20));
+                if raised.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    stop.0.store(true, Ordering::Relaxed);
+                    raised = Some(e);
+                }
+            }
+            job.join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let results = results.map_err(value_error)?;
     let rows: Vec<_> = results.iter().map(|r| r.row.clone()).collect();
     let wall: Vec<f64> = results.iter().map(|r| r.wall_ms).collect();
     let summary = summarise(&rows, &names, &baseline, spec.world_count(), &spec.seeds);
@@ -218,6 +244,61 @@ pub fn batch<'py>(
         list.append(pythonize::pythonize(py, r)?)?;
     }
     Ok((list, wall, pythonize::pythonize(py, &summary)?))
+}
+
+/// Stops a batch once set: the next run to finish reports an error, and no other starts.
+struct Interrupt(AtomicBool);
+
+impl Sink for Interrupt {
+    fn finished(&self, _: &RunResult) -> Result<(), swarmsearch::output::OutputError> {
+        if self.0.load(Ordering::Relaxed) {
+            return Err(swarmsearch::output::OutputError {
+                path: "batch".into(),
+                source: std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A finished mission as a row of `runs.csv`: world `world`, method `label`.
+pub fn row_of(world: u32, label: &str, s: &RunSummary) -> PyResult<RunRow> {
+    let mut v = serde_json::to_value(s).map_err(value_error)?;
+    let o = v
+        .as_object_mut()
+        .ok_or_else(|| value_error("a summary is an object"))?;
+    o.insert("world".into(), world.into());
+    o.insert("method".into(), label.into());
+    o.insert("world_seed".into(), s.seed.into());
+    let steps: Vec<String> = s.capture_steps.iter().map(u32::to_string).collect();
+    o.insert("capture_steps".into(), steps.join(" ").into());
+    serde_json::from_value(v).map_err(value_error)
+}
+
+/// The batch summary (`summary.json`) of `rows` (dicts of `runs.csv`'s fields, any order):
+/// the command line's statistics, `runs` worlds of the base seeds `seeds`, every method against
+/// `baseline`.
+#[pyfunction]
+pub fn summarise_rows<'py>(
+    py: Python<'py>,
+    rows: Bound<'py, PyList>,
+    methods: Vec<String>,
+    baseline: String,
+    runs: u32,
+    seeds: Vec<u64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let rows: Vec<RunRow> = rows
+        .iter()
+        .map(|r| pythonize::depythonize(&r).map_err(|e| value_error(format!("rows: {e}"))))
+        .collect::<PyResult<_>>()?;
+    if !methods.contains(&baseline) {
+        return Err(value_error(format!(
+            "baseline: {baseline:?} is not among the methods ({})",
+            methods.join(", ")
+        )));
+    }
+    let summary = summarise(&rows, &methods, &baseline, runs, &seeds);
+    Ok(pythonize::pythonize(py, &summary)?)
 }
 
 /// The source named by the Python arguments.

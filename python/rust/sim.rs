@@ -84,7 +84,13 @@ pub struct Sim {
     lost: usize,
     removed: f64,
     coverage: f64,
+    /// Every move flown since the mission began, one byte per agent and step (the index into
+    /// the neighbour moves, [`NO_MOVE`] for none): what [`Self::fork`] replays.
+    history: Vec<u8>,
 }
+
+/// A step's "no move" in [`Sim`]'s history (the core replaces it, as any forbidden move).
+const NO_MOVE: u8 = u8::MAX;
 
 impl Sim {
     /// The mission of `cfg` on the world with seed `world_seed`.
@@ -99,9 +105,79 @@ impl Sim {
             lost: 0,
             removed: 0.0,
             coverage: 0.0,
+            history: Vec::new(),
         };
         s.mark();
         Ok(s)
+    }
+
+    /// A copy of this mission at this decision point, whose future is this one's from the same
+    /// actions: the mission rebuilt from the same prepared world (shared, not prepared again)
+    /// and every move flown so far replayed through the core, which is deterministic. Costs the
+    /// mission's set-up (its maps copied) plus the steps flown so far, without observations.
+    pub fn fork(&self) -> Self {
+        let prepared = self.driver.world().resource::<Mission>().prepared.clone();
+        let mut driver = driver_on(&self.cfg, prepared);
+        let n = self.agents();
+        if n > 0 {
+            for step in self.history.chunks(n) {
+                let moves: Vec<Option<IVec2>> = step
+                    .iter()
+                    .map(|&a| NEIGHBOURS.get(usize::from(a)).copied())
+                    .collect();
+                driver.act(&moves);
+            }
+        }
+        let mut s = Self {
+            cfg: self.cfg.clone(),
+            driver,
+            world_seed: self.world_seed,
+            batch: self.batch,
+            captures: 0,
+            lost: 0,
+            removed: 0.0,
+            coverage: 0.0,
+            history: self.history.clone(),
+        };
+        s.mark();
+        s
+    }
+
+    /// The mission's outcome so far: (captured, targets, r_cov, step, landed, lost).
+    pub fn outcome(&self) -> (u32, u32, f64, u32, u32, u32) {
+        let w = self.driver.world();
+        let rec = w.resource::<Recorder>();
+        (
+            rec.captures.len() as u32,
+            self.driver.target_count() as u32,
+            w.resource::<CoverageMap>().rate(),
+            self.driver.step(),
+            rec.landings.len() as u32,
+            rec.lost.len() as u32,
+        )
+    }
+
+    /// The mission's progress for a centralised critic: r_cov (eq. 16), the share of targets
+    /// captured, the share of the initial probability mass searched (0 when the search reward
+    /// is off and the sum not kept), step / max_steps.
+    pub fn progress(&self) -> [f32; 4] {
+        let w = self.driver.world();
+        let prob = w.resource::<ProbabilityMap>();
+        let mission = w.resource::<Mission>();
+        let targets = self.driver.target_count().max(1) as f64;
+        let captured = w.resource::<Recorder>().captures.len() as f64;
+        let searched = if prob.initial_total() > 0.0 {
+            removed_mass(prob) / prob.initial_total()
+        } else {
+            0.0
+        };
+        let max_steps = f64::from(mission.prepared.scenario.max_steps.max(1));
+        [
+            w.resource::<CoverageMap>().rate() as f32,
+            (captured / targets) as f32,
+            searched.clamp(0.0, 1.0) as f32,
+            (f64::from(mission.step) / max_steps).min(1.0) as f32,
+        ]
     }
 
     /// Move onto the world with seed `seed` (a fresh mission).
@@ -109,6 +185,7 @@ impl Sim {
         self.driver = build(&self.cfg, seed)?;
         self.world_seed = seed;
         self.batch = None;
+        self.history.clear();
         self.mark();
         Ok(())
     }
@@ -137,6 +214,7 @@ impl Sim {
         self.driver = built.driver;
         self.world_seed = built.seed;
         self.batch = Some(built.batch);
+        self.history.clear();
         self.mark();
     }
 
@@ -203,6 +281,13 @@ impl Sim {
                     .and_then(|a| NEIGHBOURS.get(a).copied())
             })
             .collect();
+        if !self.driver.ended() {
+            self.history.extend(
+                moves
+                    .iter()
+                    .map(|m| m.and_then(obs::move_index).map_or(NO_MOVE, |j| j as u8)),
+            );
+        }
         let kinds = self.driver.act(&moves);
         let w = self.driver.world();
         let rec = w.resource::<Recorder>();
@@ -256,6 +341,11 @@ fn build(cfg: &SimConfig, seed: u64) -> Result<Driver, String> {
     let prepared: Arc<PreparedWorld> =
         PreparedWorld::with_prior(&cfg.scenario, seed, cfg.method.prior())
             .map_err(|e| format!("scenario {:?}, world seed {seed}: {e}", cfg.scenario.name))?;
+    Ok(driver_on(cfg, prepared))
+}
+
+/// The mission of `cfg` on a prepared world, at its first decision point.
+fn driver_on(cfg: &SimConfig, prepared: Arc<PreparedWorld>) -> Driver {
     let recording = Recording {
         steps: cfg.record,
         tracks: cfg.record,
@@ -263,5 +353,5 @@ fn build(cfg: &SimConfig, seed: u64) -> Result<Driver, String> {
     };
     let mut driver = Driver::new(prepared, &cfg.method, recording, cfg.returns);
     driver.prefetch_rows(cfg.obs.prefetch);
-    Ok(driver)
+    driver
 }

@@ -48,3 +48,28 @@ def set_args(sets: SetLike) -> list[str]:
             raise TypeError(f"set: expected 'PATH=VALUE' strings or a dict, found {s!r}")
         out.append(s)
     return out
+
+
+_U64 = 2**64
+
+
+def integer(name: str, v: Any, minimum: int = 0, maximum: int = _U64 - 1) -> int:
+    """`v` as an int in [minimum, maximum], or a ValueError (TypeError for a non-integer) that
+    names the argument: a negative seed is a clear error, not an OverflowError from the native
+    side."""
+    import numpy as np
+
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, not {type(v).__name__} ({v!r})")
+    v = int(v)
+    if v < minimum:
+        lowest = "0 or more" if minimum == 0 else f"at least {minimum}"
+        raise ValueError(f"{name}: {v}; give {lowest}")
+    if v > maximum:
+        raise ValueError(f"{name}: {v} is too large (at most {maximum})")
+    return v
+
+
+def optional_integer(name: str, v: Any, minimum: int = 0, maximum: int = _U64 - 1):
+    """:func:`integer`, passing ``None`` through."""
+    return None if v is None else integer(name, v, minimum, maximum)

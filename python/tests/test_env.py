@@ -7,6 +7,7 @@ from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test
 
 import swarmsearch
+import swarmsearch.env
 from swarmsearch.env import (
     CHANNELS,
     STATE,
@@ -184,9 +185,11 @@ def test_vector_env_matches_single_envs():
         assert np.array_equal(so["action_mask"], o["action_mask"][i])
 
 
-def test_vector_env_is_the_same_on_any_thread_count():
+def test_vector_env_is_the_same_on_any_thread_count(monkeypatch):
     # Through three autoresets each (max_steps=50): the worlds built ahead, the spinning helpers
-    # and the work-stealing change no observation, reward or world.
+    # and the work-stealing change no observation, reward or world. (Three threads even on a
+    # machine with fewer cores, where threads= is otherwise capped.)
+    monkeypatch.setattr(swarmsearch.env, "_usable_cores", lambda: 8)
     runs = []
     for threads in (1, 2, 3):
         venv = SwarmSearchVectorEnv(num_envs=3, scenario="small", threads=threads, max_steps=50)
@@ -217,7 +220,7 @@ def test_render_and_bad_arguments():
         parallel_env("small", set={"uavs.count": 0})
     g = SwarmSearchEnv("small")
     g.reset(seed=0)
-    with pytest.raises(ValueError, match="one per agent"):
+    with pytest.raises(ValueError, match=r"shape \(2,\), expected \(4,\)"):
         g.step([0, 1])
     with pytest.raises(ValueError, match="unknown agent"):
         env.step({"uav_9": 0})
