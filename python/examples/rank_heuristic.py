@@ -4,10 +4,13 @@ interval and the Wilcoxon signed-rank p-value).
 
 The heuristic: each UAV looks along each move its action mask allows and takes the one whose
 ray through its observation crosses the most target probability not yet searched (a one-step
-version of "fly towards the mass"), keeping its heading on ties.
+version of "fly towards the mass"), or a detected target, keeping its heading on ties.
 
-    python python/examples/rank_heuristic.py            # 10 worlds of `small`, about a minute
-    python python/examples/rank_heuristic.py paper 30   # the paper's map, 30 worlds (slower)
+    python python/examples/rank_heuristic.py            # 10 generated 300 x 300 worlds: seconds
+    python python/examples/rank_heuristic.py paper 30   # the paper's own, 30 worlds: minutes
+
+(The embedded `small` scenario lists its world, so all its "worlds" are the same one: the
+default here is the paper's scenario shrunk, whose worlds are generated from their seeds.)
 """
 
 import sys
@@ -17,7 +20,7 @@ import numpy as np
 import swarmsearch
 from swarmsearch.env import CHANNELS
 
-LOG_P, SEARCHED = CHANNELS.index("log_p"), CHANNELS.index("searched")
+LOG_P, SEARCHED, TARGETS = (CHANNELS.index(c) for c in ("log_p", "searched", "targets"))
 MOVES = np.array(swarmsearch.MOVES)
 
 
@@ -46,6 +49,8 @@ class TowardsTheMass:
                 actions[agent] = 0
                 continue
             p = np.exp(o["map"][LOG_P]) * (1.0 - o["map"][SEARCHED])
+            # A detected target in the crop outweighs any probability mass: chase it.
+            p = p + 100.0 * o["map"][TARGETS]
             score = (p[self.rows, self.cols] * self.weight).sum(axis=1)
             score = np.where(mask == 1, score, -np.inf)
             best = int(np.argmax(score))
@@ -56,11 +61,17 @@ class TowardsTheMass:
         return actions
 
 
+# The paper's scenario on a 300 x 300 map, with fewer targets and obstacles and a shorter flight.
+SHRUNK = {"map.width": 300, "map.height": 300, "uavs.resource": 800.0, "world.targets": 5,
+          "world.obstacles": 5}
+
+
 def main():
-    scenario = sys.argv[1] if len(sys.argv) > 1 else "small"
+    scenario = sys.argv[1] if len(sys.argv) > 1 else "paper"
     runs = int(sys.argv[2]) if len(sys.argv) > 2 else 10
     ev = swarmsearch.evaluate(
         TowardsTheMass(), scenario, runs=runs, seeds=[101],
+        set=SHRUNK if len(sys.argv) <= 1 else None,
         against=["mtpm", "mtpm+tour", "mtpm+greedy", "uniform+lawnmower", "uniform+random"],
     )
     for metric in ("captured", "coverage"):

@@ -66,6 +66,15 @@ and a policy's results compare with the built-in planners' on the same worlds. `
 ``--seed`` of ``swarmsearch run``). Without any seed the first reset uses the scenario's seed as
 the batch seed.
 
+**Contract.** An action outside the action space (not an integer 0..7, an action for a
+terminated agent, an array of another shape) is a ``ValueError`` naming the agent and the
+value; an in-space move that eq. (2) forbids is replaced and penalised. ``step()`` before
+``reset()`` or after the episode's end raises :class:`ResetNeeded`; after ``close()`` every call
+raises :class:`EnvClosed`. ``reset`` checks its seed (an integer in [0, 2^64)) and options.
+``action_masks()`` gives the masks as masked-PPO libraries take them; the PettingZoo env's
+``state()`` is a compact global state (``state_space``) for a centralised critic. ``clone()`` (and
+``copy.deepcopy``) branch a mission: the copy has the same future from the same actions.
+
 **Expert.** ``expert_actions()`` gives what the built-in planner (``planner``, default the
 scenario's: the paper's ACO/APF) does at this decision point: flying its actions reproduces
 ``swarmsearch run`` with that planner, track for track (0 for agents not controlled).

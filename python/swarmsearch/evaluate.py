@@ -92,7 +92,7 @@ def fly(policy: Policy, env, world_seed: Optional[int] = None, base: Optional[in
     if hasattr(policy, "reset"):
         policy.reset(env)
     while env.agents:
-        obs, *_ = env.step(policy(obs, env))
+        obs, *_ = env.step(policy({a: obs[a] for a in env.agents}, env))
 
 
 def evaluate(
@@ -111,8 +111,8 @@ def evaluate(
     """Fly ``policy`` on the worlds of ``swarmsearch batch SCENARIO --runs RUNS --seed SEEDS``
     and compare it with the built-in methods ``against`` flown on the same worlds.
 
-    ``policy(obs, env)`` returns the live agents' actions (``{agent: action}``) from the
-    PettingZoo observation ``obs`` of ``env``, a :class:`swarmsearch.env.SwarmSearchParallelEnv`
+    ``policy(obs, env)`` returns the live agents' actions (``{agent: action}``) from their
+    PettingZoo observations ``obs`` (``env.agents``'s) in ``env``, a :class:`swarmsearch.env.SwarmSearchParallelEnv`
     (``env.expert_actions()``, ``env.action_masks()``, ``env.state()`` are there to use); a
     ``policy.reset(env)``, if it has one, is called at each episode's start. It flies over the
     prior ``method`` (default: the scenario's), the Returning UAVs flown home by the core.
