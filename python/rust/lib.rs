@@ -58,6 +58,30 @@ fn bench_suite() -> (Vec<&'static str>, Vec<&'static str>, Vec<u64>, u32) {
     )
 }
 
+/// The benchmark suite's leaderboard of `rows`, `(scenario, base seed, row)` with the row a
+/// dict of `runs.csv`'s fields (its `world` the index within its base seed's batch): the
+/// leaderboard as a dict and as the command line's Markdown table.
+#[pyfunction]
+fn leaderboard<'py>(
+    py: Python<'py>,
+    rows: Vec<(String, u64, Bound<'py, PyAny>)>,
+) -> PyResult<(Bound<'py, PyAny>, String)> {
+    let rows = rows
+        .into_iter()
+        .map(|(scenario, seed, row)| {
+            let row = pythonize::depythonize(&row)
+                .map_err(|e| crate::load::value_error(format!("rows: {e}")))?;
+            Ok(swarmsearch::bench::SuiteRow {
+                scenario: scenario.trim_start_matches("bench/").to_string(),
+                seed,
+                row,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let board = swarmsearch::bench::leaderboard(&rows);
+    Ok((pythonize::pythonize(py, &board)?, board.markdown()))
+}
+
 /// Seed of world `index` of a batch with base seed `base` (the `world_seed` of `runs.csv`).
 #[pyfunction]
 fn world_seed(base: u64, index: u64) -> u64 {
@@ -70,6 +94,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::batch, m)?)?;
     m.add_function(wrap_pyfunction!(runs::summarise_rows, m)?)?;
     m.add_function(wrap_pyfunction!(bench_suite, m)?)?;
+    m.add_function(wrap_pyfunction!(leaderboard, m)?)?;
     m.add_function(wrap_pyfunction!(names, m)?)?;
     m.add_function(wrap_pyfunction!(moves, m)?)?;
     m.add_function(wrap_pyfunction!(world_seed, m)?)?;

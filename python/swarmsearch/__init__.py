@@ -119,6 +119,7 @@ from .evaluate import (  # noqa: E402
     REPORT_SEEDS,
     RUNS_PER_SEED,
     Evaluation,
+    Suite,
     bench,
     evaluate,
 )
@@ -145,6 +146,7 @@ __all__ = [
     "evaluate",
     "bench",
     "Evaluation",
+    "Suite",
     "Runs",
     "world_seed",
     "METHODS",

@@ -176,6 +176,34 @@ def evaluate(
     return Evaluation(label, every, mine_wall + list(wall), summary, comparisons, methods)
 
 
+class Suite(dict):
+    """What :func:`bench` returns: ``{scenario: Evaluation}``, plus the suite's leaderboard of
+    every method (the policy among them) computed by the crate as ``swarmsearch bench`` does:
+    ``leaderboard`` (per scenario and method the mean captured share with its 95% interval and
+    rank, and each scenario's top two compared, paired by world) and ``markdown``, the command
+    line's table."""
+
+    def __init__(self, evaluations: dict, leaderboard: dict, markdown: str):
+        super().__init__(evaluations)
+        self.leaderboard: dict = leaderboard
+        self.markdown: str = markdown
+
+    def __repr__(self) -> str:
+        return f"Suite({', '.join(self)})"
+
+
+def _suite_rows(scenario: str, ev: "Evaluation", runs: int, bases: list) -> list:
+    """The evaluation's rows as the suite's: (scenario, base seed, row with its world index
+    within that base seed's batch)."""
+    out = []
+    for r in ev._rows:
+        w = int(r["world"])
+        row = {k: v for k, v in r.items() if k != "wall_ms"}
+        row["world"] = w % runs
+        out.append((scenario, int(bases[w // runs]), row))
+    return out
+
+
 def bench(
     policy: Policy,
     scenarios: Sequence[str] = BENCH_SCENARIOS,
@@ -184,12 +212,18 @@ def bench(
     against: Sequence[str] = BENCH_METHODS,
     name: Optional[str] = None,
     **kwargs,
-) -> dict[str, Evaluation]:
+) -> Suite:
     """:func:`evaluate` on every scenario of the benchmark suite (``swarmsearch bench``'s
-    scenarios, methods, reporting seeds and worlds per seed by default): one
-    :class:`Evaluation` per scenario. The full suite is 150 worlds on each of 10 scenarios:
-    give fewer ``scenarios``, ``seeds`` or ``runs`` for a quick look."""
-    return {
-        s: evaluate(policy, s, runs=runs, seeds=list(seeds), against=against, name=name, **kwargs)
+    scenarios, methods, reporting seeds and worlds per seed by default), and the suite's
+    leaderboard with the policy in it (:class:`Suite`). The full suite is 150 worlds on each of
+    10 scenarios, flown by the policy in Python: give fewer ``scenarios``, ``seeds`` or ``runs``
+    for a quick look (the leaderboard covers the suite's scenarios among them)."""
+    seeds = [integer("seeds", s) for s in seeds]
+    runs = integer("runs", runs, 1, 2**32 - 1)
+    evaluations = {
+        s: evaluate(policy, s, runs=runs, seeds=seeds, against=against, name=name, **kwargs)
         for s in scenarios
     }
+    rows = [row for s, ev in evaluations.items() for row in _suite_rows(s, ev, runs, seeds)]
+    board, markdown = _native.leaderboard(rows)
+    return Suite(evaluations, board, markdown)

@@ -75,3 +75,23 @@ def test_a_policy_of_its_own_is_compared_on_paired_worlds():
         swarmsearch.evaluate(straight, "small", runs=1, against=["mtpm"], name="mtpm")
     with pytest.raises(ValueError, match="runs: -1"):
         swarmsearch.evaluate(straight, "small", runs=-1)
+
+
+def test_bench_gives_the_cli_leaderboard_with_the_policy_in_it(cli, tmp_path):
+    out = tmp_path / "suite"
+    cli("bench", "--scenarios", "short", "--seeds", "101,202", "--runs", 2,
+        "--methods", "mtpm,mtpm+tour", "--set", "max_steps=150", "--out", out, "--jobs", 2)
+    want = json.loads((out / "bench.json").read_text())
+    suite = swarmsearch.bench(expert, scenarios=["bench/short"], seeds=[101, 202], runs=2,
+                              against=["mtpm", "mtpm+tour"], set={"max_steps": 150}, jobs=2)
+    assert list(suite) == ["bench/short"]
+    got = {e["method"]: e for e in suite.leaderboard["entries"]}
+    assert set(got) == {"expert", "mtpm", "mtpm+tour"}
+    for e in want["entries"]:
+        mine = {k: v for k, v in got[e["method"]].items() if k != "rank"}
+        assert mine == {k: v for k, v in e.items() if k != "rank"}, e["method"]
+    # The expert's moves are mtpm's: the same entry under the policy's name.
+    tie = {k: v for k, v in got["expert"].items() if k not in ("rank", "method")}
+    assert tie == {k: v for k, v in got["mtpm"].items() if k not in ("rank", "method")}
+    assert suite.leaderboard["seeds"] == want["seeds"] == [101, 202]
+    assert "expert" in suite.markdown and "short" in suite.markdown
