@@ -372,3 +372,14 @@ def test_ctrl_c_stops_a_batch():
             swarmsearch.batch("paper", methods=["mtpm", "tpm"], runs=200, seed=1, jobs=1)
     finally:
         timer.cancel()
+
+
+def test_a_policy_flown_mission_is_not_labelled_as_the_built_in_planner():
+    env = parallel_env("small", obs_size=5, view=20, max_steps=30)
+    env.reset(seed=1)
+    while env.agents:
+        env.step(env.expert_actions())
+    s = env.summary()
+    assert (s["planner"], s["method"], s["prior"]) == ("external", "mtpm+external", "mtpm")
+    assert env.summary(planner="mine")["method"] == "mtpm+mine"
+    assert env.summary(planner=None)["planner"] == "aco_apf"

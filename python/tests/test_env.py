@@ -1,6 +1,7 @@
 """The environments: the PettingZoo and Gymnasium API checks, seeding, the expert against the
 command line, the action mask and the vectorised env."""
 
+import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -22,7 +23,10 @@ def test_pettingzoo_parallel_api():
 
 
 def test_gymnasium_env_checker():
-    check_env(SwarmSearchEnv("small", max_steps=200, render_mode="rgb_array"))
+    # Through the registered id: with a spec, the checker also tries the other render modes.
+    env = gymnasium.make("swarmsearch/SwarmSearch-v0", scenario="small", max_steps=200,
+                         render_mode="rgb_array")
+    check_env(env.unwrapped)
 
 
 def test_spaces_and_layout():
