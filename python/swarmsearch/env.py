@@ -746,8 +746,8 @@ class SwarmSearchVectorEnv(gymnasium.vector.VectorEnv):
     ``info`` has, for every environment, ``illegal``, ``agent_rewards``, ``was_reset``,
     ``world_seed``; for those whose mission ended at this step, the episode's ``OUTCOME``
     (``captured``, ``targets``, ``coverage``, ``episode_steps``, ``landed``, ``lost``) and
-    ``episode`` (``r``: the team's return, ``l``: its steps), as Gymnasium's
-    ``RecordEpisodeStatistics`` has it; each key with its ``_key`` mask.
+    ``episode_return`` (the team's); each key with its ``_key`` mask. (``episode`` is left to
+    Gymnasium's ``RecordEpisodeStatistics``, which refuses an info that has it.)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": _NEXT_STEP}
@@ -844,13 +844,8 @@ class SwarmSearchVectorEnv(gymnasium.vector.VectorEnv):
             for key, col in zip(OUTCOME, self._env.outcomes()):
                 info[key] = np.where(ended, np.asarray(col), 0)
                 info[f"_{key}"] = ended.copy()
-            info["episode"] = {
-                "r": np.where(ended, self._returns, 0.0),
-                "l": np.where(ended, self._lengths, 0),
-                "_r": ended.copy(),
-                "_l": ended.copy(),
-            }
-            info["_episode"] = ended.copy()
+            info["episode_return"] = np.where(ended, self._returns, 0.0)
+            info["_episode_return"] = ended.copy()
         obs = {"map": maps, "state": state, "action_mask": mask}
         return obs, team, terminated, timed_out.copy(), info
 

@@ -251,7 +251,7 @@ def test_vector_info_has_masks_and_the_episode_outcome():
         for key in ("illegal", "agent_rewards", "was_reset", "world_seed"):
             assert info[f"_{key}"].all()
         if k < 24:
-            assert "captured" not in info and "episode" not in info
+            assert "captured" not in info and "episode_return" not in info
     assert trunc.all()
     assert info["world_seed"].tolist() == [swarmsearch.world_seed(4, 3), swarmsearch.world_seed(4, 4)]
     for key in OUTCOME:
@@ -259,12 +259,25 @@ def test_vector_info_has_masks_and_the_episode_outcome():
     s = single.summary()
     assert info["captured"][1] == s["captured"] and info["targets"][1] == s["targets"]
     assert info["coverage"][1] == s["coverage"] and info["episode_steps"][1] == s["steps"] == 25
-    assert info["_episode"].all() and info["episode"]["l"].tolist() == [25, 25]
-    assert info["episode"]["r"][1] == pytest.approx(total, rel=1e-5)
+    assert info["_episode_return"].all()
+    assert info["episode_return"][1] == pytest.approx(total, rel=1e-5)
     # The next step resets both (next-step autoreset) onto the batch's next worlds: 5 and 6.
     _, r, _, _, info = venv.step(venv.expert_actions())
-    assert info["was_reset"].all() and "_episode" not in info
+    assert info["was_reset"].all() and "_episode_return" not in info
     assert info["world_seed"].tolist() == [swarmsearch.world_seed(4, 5), swarmsearch.world_seed(4, 6)]
+
+
+def test_gymnasiums_episode_statistics_wrap_the_vector_env():
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    venv = RecordEpisodeStatistics(
+        SwarmSearchVectorEnv(2, "small", obs_size=5, view=20, threads=1, max_steps=10))
+    venv.reset(seed=1)
+    for _ in range(10):
+        _, _, _, trunc, info = venv.step(venv.unwrapped.expert_actions())
+    assert trunc.all() and info["_episode"].all()
+    assert info["episode"]["l"].tolist() == [10, 10]
+    assert info["episode"]["r"] == pytest.approx(info["episode_return"])
 
 
 def _threads() -> int:
