@@ -376,13 +376,15 @@ def test_the_package_is_typed():
 
 
 def test_ctrl_c_stops_a_batch():
-    # SIGINT arrives while the batch runs (far longer than the timer: 400 paper missions on one
-    # thread); the batch polls the signal handlers and raises what the handler raised.
+    # SIGINT arrives while the batch runs; the batch polls the signal handlers and raises what
+    # the handler raised. Uninterrupted, the batch would fly 40,000 paper missions on one
+    # thread (hours): if Ctrl-C did not stop it, the KeyboardInterrupt would come only after
+    # that, and the test would not end.
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            swarmsearch.batch("paper", methods=["mtpm", "tpm"], runs=200, seed=1, jobs=1)
+            swarmsearch.batch("paper", methods=["mtpm", "tpm"], runs=20000, seed=1, jobs=1)
     finally:
         timer.cancel()
 
