@@ -48,7 +48,12 @@ fn the_planners_own_moves_fly_the_runners_mission() {
             assert_eq!(driven.record.steps, whole.record.steps, "{name}: steps");
             assert_eq!(driven.record.captures, whole.record.captures, "{name}");
             assert_eq!(driven.record.landings, whole.record.landings, "{name}");
-            assert_eq!(driven.summary.overridden_share, 0.0, "{name}");
+            // The core checks the planner's moves again as it applies them, against the cells
+            // the UAVs before it have just moved to: the driver counts what the runner counts.
+            assert_eq!(
+                driven.summary.overridden_share, whole.summary.overridden_share,
+                "{name}"
+            );
             assert!(driven.summary.custom_share > 0.0, "{name}");
         }
     }
@@ -82,16 +87,25 @@ fn the_allowed_moves_are_what_the_core_accepts() {
         for (i, (s, k)) in sets.iter().zip(&kinds).enumerate() {
             match (s, k) {
                 (None, k) => assert_eq!(*k, None, "UAV {i} is not the host's"),
-                (Some(CandidateSet::Fallback(_)), k) => {
-                    assert_eq!(*k, Some(DecisionKind::Fallback))
-                }
+                // The core checks the fallback again against the cells the UAVs before it have
+                // just moved to: it may have become allowed.
+                (Some(CandidateSet::Fallback(_)), k) => assert!(
+                    matches!(k, Some(DecisionKind::Fallback | DecisionKind::Custom)),
+                    "{k:?}"
+                ),
                 (Some(CandidateSet::Options(opts)), Some(k)) => {
                     let m = moves[i].unwrap();
                     if opts.contains(&m) {
-                        assert_eq!(*k, DecisionKind::Custom);
-                        allowed += 1;
+                        // Allowed at the decision; the core checks it again as it applies it (a
+                        // UAV before it in the step may have just moved too close).
+                        allowed += u32::from(*k == DecisionKind::Custom);
                     } else {
-                        assert_eq!(*k, DecisionKind::Overridden);
+                        // Replaced, by an allowed move or (nothing allowed once the UAVs
+                        // before it moved) the fallback.
+                        assert!(
+                            matches!(k, DecisionKind::Overridden | DecisionKind::Fallback),
+                            "{k:?}"
+                        );
                         forbidden += 1;
                     }
                 }
@@ -131,9 +145,13 @@ fn a_host_that_flies_the_return_gets_the_returning_uavs() {
             .collect()
     });
     assert!(returning_decisions > 10);
-    assert_eq!(
-        out.record.decisions[DecisionKind::Overridden.index()],
-        returning_decisions
+    // Those, plus the rare Searching move the core replaced because a UAV before it in the
+    // step had just moved too close.
+    let overridden = out.record.decisions[DecisionKind::Overridden.index()];
+    assert!(
+        overridden >= returning_decisions
+            && overridden <= returning_decisions + returning_decisions / 100,
+        "{overridden} overridden, {returning_decisions} returning decisions"
     );
     assert_ne!(out.record.tracks, whole.record.tracks);
 }

@@ -51,19 +51,27 @@ fn a_world_that_traps_a_uav_at_take_off_is_refused() {
     let mut s = small();
     s.map.width = 60;
     s.map.height = 60;
-    // The corner airport (0.5, 0.5) heads for the centre; zones close the corner in at 8 cells.
+    // The corner airport (0.5, 0.5) heads for the centre; three zones, each more than R_safe
+    // from it, close the corner in: a pocket of about 3 x 3 free cells, too small for a UAV
+    // under a 45-degree turn limit to turn round in.
+    let zone = |x: f64, y: f64| ObstacleSpec {
+        centre: (x, y),
+        radius: 2.0,
+    };
     s.world = WorldSource::Explicit(ExplicitWorld {
         targets: Vec::new(),
-        obstacles: (0..8)
-            .map(|i| ObstacleSpec {
-                centre: (12.0 - f64::from(i) * 1.5, f64::from(i) * 1.5 + 1.5),
-                radius: 1.0,
-            })
-            .collect(),
+        obstacles: vec![zone(8.0, 0.5), zone(0.5, 8.0), zone(6.5, 6.5)],
     });
     match PreparedWorld::new(&s, 1) {
-        Err(SetupError::Trapped { airport, .. }) => assert_eq!(airport, 0),
-        other => panic!("expected a trapped airport, got {other:?}"),
+        Err(e @ SetupError::Trapped { .. }) => {
+            let SetupError::Trapped { airport, .. } = e else {
+                unreachable!()
+            };
+            assert_eq!(airport, 0);
+            assert!(e.to_string().contains("airport 0"), "{e}");
+        }
+        Err(e) => panic!("expected a trapped airport, got {e}"),
+        Ok(_) => panic!("expected a trapped airport, got a world"),
     }
 }
 

@@ -111,7 +111,7 @@ fn a_planner_from_outside_the_crate_runs_with_the_safety_intact() {
     assert_eq!(
         errors.lines().count(),
         1,
-        "one bad move, one error: {errors}"
+        "one bad move, one report: {errors}"
     );
     assert!(
         errors.contains("UAV 1")

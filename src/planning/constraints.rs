@@ -13,6 +13,10 @@ use glam::{DVec2, IVec2};
 /// Tolerance on angle comparisons (moves are at multiples of 45 degrees).
 pub const ANGLE_EPS: f64 = 1e-9;
 
+/// Cells beyond R_safe that the candidate sets keep from other UAVs when they can (see
+/// [`candidate_set`]): one step of two UAVs flying straight at each other.
+pub const SEPARATION_BUFFER: f64 = 2.0 * std::f64::consts::SQRT_2;
+
 /// What the constraints leave a UAV.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CandidateSet {
@@ -109,6 +113,25 @@ pub fn candidate_set(cell: IVec2, heading: f64, c: &ConstraintInput) -> Candidat
         .collect();
     let options: Vec<IVec2> = in_p.iter().copied().filter(|&d| safe(cell, d, c)).collect();
     if !options.is_empty() {
+        // With the kernel, the moves that also keep SEPARATION_BUFFER more than R_safe from
+        // every other UAV come first when there are any: two fixed-wing UAVs closing at up to
+        // 2 sqrt 2 cells a step need that much room to turn apart before S_u leaves them no
+        // move (the core still accepts any move of `allowed`).
+        if c.hard && c.viable.is_some() && !c.others.is_empty() {
+            let roomy: Vec<IVec2> = options
+                .iter()
+                .copied()
+                .filter(|&d| {
+                    let p = centre(cell + d);
+                    c.others
+                        .iter()
+                        .all(|o| o.distance(p) >= c.r_safe + SEPARATION_BUFFER)
+                })
+                .collect();
+            if !roomy.is_empty() {
+                return CandidateSet::Options(roomy);
+            }
+        }
         return CandidateSet::Options(options);
     }
     if !in_p.is_empty() {

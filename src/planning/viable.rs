@@ -442,9 +442,8 @@ mod tests {
             1,
             "heading +x along the edge"
         );
-        // Next to the wall heading at it: one step from the edge, 45-degree turns cannot
-        // avoid it.
-        assert_eq!(v.headings(IVec2::new(50, 1)) >> 6 & 1, 0);
+        // One row up heading at the wall: a 45-degree turn onto the edge row, then along it.
+        assert_eq!(v.headings(IVec2::new(50, 1)) >> 6 & 1, 1);
         // The corner airport's cell is a dead end, except for a Returning UAV, which lands.
         assert_eq!(v.headings(IVec2::new(0, 0)) >> 5 & 1, 0, "into the corner");
         assert_eq!(

@@ -140,6 +140,22 @@ pub fn validate(s: &Scenario) -> Vec<Problem> {
     c.count("uavs.count", u.count.into(), 1, 4096);
     c.positive("uavs.resource", u.resource);
     c.within("uavs.phi_max", u.phi_max, f64::MIN_POSITIVE, PI, "(0, pi]");
+    let hard = s
+        .decision
+        .hard_constraints
+        .unwrap_or(s.profile != crate::scenario::Profile::Literal);
+    if hard && u.phi_max.is_finite() && u.phi_max + 1e-9 < std::f64::consts::FRAC_PI_4 {
+        c.fail(
+            "uavs.phi_max",
+            format!(
+                "must be at least pi/4 ({:.4}, 45 degrees) with hard constraints, got {}: moves \
+                 are at multiples of 45 degrees, so a smaller turn limit allows no turn and every \
+                 UAV would have to leave the map (or set decision.hard_constraints: false)",
+                std::f64::consts::FRAC_PI_4,
+                u.phi_max
+            ),
+        );
+    }
     c.positive("uavs.r_safe", u.r_safe);
     c.positive("uavs.r_rep", u.r_rep);
     if u.r_safe.is_finite() && u.r_rep.is_finite() && u.r_safe >= u.r_rep {

@@ -43,7 +43,8 @@ pub enum Rejection {
     ReturnReserve,
 }
 
-/// The core replaced the move of a UAV (one message a replaced move).
+/// The core replaced the move of a UAV (one message a replaced move). Its `Display` says what
+/// was written, what flew and why.
 #[derive(Message, Debug, Clone, Copy, PartialEq)]
 pub struct MoveOverridden {
     /// The UAV's index.
@@ -56,6 +57,35 @@ pub struct MoveOverridden {
     pub applied: IVec2,
     /// Why.
     pub reason: Rejection,
+}
+
+impl std::fmt::Display for MoveOverridden {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let why = match self.reason {
+            Rejection::Missing => "no move (None)".to_string(),
+            Rejection::NotANeighbour => format!(
+                "({}, {}), not a neighbour offset (x and y each in -1..=1, not both 0)",
+                self.wanted.unwrap_or_default().x,
+                self.wanted.unwrap_or_default().y
+            ),
+            Rejection::Forbidden => format!(
+                "({}, {}), a move eq. (2) forbids (turn limit, map, a no-fly zone's margin or a \
+                 state with no way on, or R_safe from another UAV)",
+                self.wanted.unwrap_or_default().x,
+                self.wanted.unwrap_or_default().y
+            ),
+            Rejection::ReturnReserve => format!(
+                "({}, {}), which would leave it short of resource for the way home",
+                self.wanted.unwrap_or_default().x,
+                self.wanted.unwrap_or_default().y
+            ),
+        };
+        write!(
+            f,
+            "step {}: UAV {}'s Steering::next was {why}; the core flew ({}, {}) instead",
+            self.step, self.uav, self.applied.x, self.applied.y
+        )
+    }
 }
 
 /// The move the core applies for flying UAV `id` (wanted: `steer.next`), the kind it counts,

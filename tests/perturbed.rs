@@ -1,0 +1,74 @@
+//! Every built-in planner keeps the guarantee on randomly perturbed paper worlds (fewer or more
+//! sightings, a short or long resource, slow or fast targets, more or fewer UAVs, targets and
+//! no-fly zones, a wider R_safe): no incursion, no UAV off the map or closer than R_safe to a
+//! zone. (The paper's world scaled to 300 x 300 cells so that a case runs in milliseconds.)
+//!
+//! Separation between UAVs and UAVs lost for lack of resource are not asserted here: on these
+//! worlds they are not yet zero for every planner (docs/PLANNERS.md, "The guarantee", gives the
+//! counts measured on these 24 cases).
+
+use proptest::prelude::*;
+use swarmsearch::metrics::Recording;
+use swarmsearch::prelude::*;
+use swarmsearch::scenario::{GeneratorSpec, WorldSource};
+
+/// Cases (each flown by every built-in planner).
+const CASES: u32 = 24;
+
+/// The built-in planners, each with the MTPM prior (`random` and `lawnmower` read none).
+const METHODS: [&str; 5] = [
+    "mtpm",
+    "mtpm+random",
+    "mtpm+lawnmower",
+    "mtpm+greedy",
+    "mtpm+tour",
+];
+
+fn perturbed() -> impl Strategy<Value = Scenario> {
+    (
+        (1u32..=5, 0.3f64..1.5, 0.5f64..1.6, any::<u64>()),
+        (2u32..=10, 3u32..=14, 3u32..=12, 4.0f64..7.0),
+    )
+        .prop_map(
+            |((n_scan, res, speed, seed), (uavs, targets, zones, r_safe))| {
+                let mut s = Scenario::builtin("paper").unwrap();
+                s.name = "perturbed".into();
+                s.seed = seed;
+                s.map.width = 300;
+                s.map.height = 300;
+                s.prior.n_scan = n_scan;
+                s.uavs.count = uavs;
+                s.uavs.resource = 720.0 * res;
+                s.uavs.r_safe = r_safe;
+                s.uavs.r_rep = r_safe + 6.0;
+                s.sensing.r_uav = 15.0;
+                s.world = WorldSource::Generated(GeneratorSpec {
+                    targets,
+                    obstacles: zones,
+                    target_radius: (6.0, 15.0),
+                    target_speed: (0.4 * speed, 0.7 * speed),
+                    obstacle_radius: (6.0, 15.0),
+                    max_tries: 200,
+                    connected_check: None,
+                });
+                s
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn built_in_planners_keep_the_guarantee_on_perturbed_worlds(s in perturbed()) {
+        // A world the generator cannot draw is an error, not a case.
+        let Ok(w) = PreparedWorld::new(&s, s.seed) else { return Ok(()); };
+        for m in METHODS {
+            let method = Method::parse(m, "aco_apf").unwrap();
+            let out = run_mission(&w, &method, Recording::default());
+            let r = &out.summary;
+            prop_assert_eq!(r.incursions, 0, "{} seed {}: incursions", m, s.seed);
+            prop_assert!(r.min_obstacle_distance >= s.uavs.r_safe, "{} seed {}: {}", m, s.seed, r.min_obstacle_distance);
+        }
+    }
+}
