@@ -199,6 +199,57 @@ pub fn read_rows(out: &Path) -> Result<Vec<SuiteRow>, TableError> {
     Ok(rows)
 }
 
+/// What a table is made of: the scenarios (short names, `pd50`), base seeds and methods asked
+/// for; `None` takes every one found.
+#[derive(Debug, Clone, Default)]
+pub struct Asked {
+    /// Scenarios, without `bench/`.
+    pub scenarios: Option<Vec<String>>,
+    /// Base seeds.
+    pub seeds: Option<Vec<u64>>,
+    /// Methods, as the batches name them.
+    pub methods: Option<Vec<String>>,
+}
+
+impl Asked {
+    /// The rows of what was asked for (a suite directory may hold batches of other seeds,
+    /// scenarios or methods, from earlier runs).
+    pub fn select(&self, rows: Vec<SuiteRow>) -> Vec<SuiteRow> {
+        rows.into_iter()
+            .filter(|r| {
+                self.scenarios
+                    .as_ref()
+                    .is_none_or(|s| s.contains(&r.scenario))
+                    && self.seeds.as_ref().is_none_or(|s| s.contains(&r.seed))
+                    && self
+                        .methods
+                        .as_ref()
+                        .is_none_or(|m| m.contains(&r.row.method))
+            })
+            .collect()
+    }
+
+    /// "scenarios pd50, short, seeds 9, methods mtpm, mtpm+tour", of what is restricted.
+    pub fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(s) = &self.scenarios {
+            parts.push(format!("scenarios {}", s.join(", ")));
+        }
+        if let Some(s) = &self.seeds {
+            let s: Vec<String> = s.iter().map(u64::to_string).collect();
+            parts.push(format!("seeds {}", s.join(", ")));
+        }
+        if let Some(m) = &self.methods {
+            parts.push(format!("methods {}", m.join(", ")));
+        }
+        if parts.is_empty() {
+            "the suite".into()
+        } else {
+            parts.join("; ")
+        }
+    }
+}
+
 /// One world's score of a method: (share of targets captured, captured, coverage).
 type WorldScore = (f64, f64, f64);
 
@@ -290,7 +341,12 @@ impl Leaderboard {
     /// percent with its 95% CI, the leader in bold), then the top two's paired test.
     pub fn markdown(&self) -> String {
         use std::fmt::Write;
-        let mut methods: Vec<&str> = METHODS.to_vec();
+        // The suite's methods that were run, in suite order, then any other.
+        let mut methods: Vec<&str> = METHODS
+            .iter()
+            .copied()
+            .filter(|m| self.entries.iter().any(|e| e.method == *m))
+            .collect();
         for e in &self.entries {
             if !methods.contains(&e.method.as_str()) {
                 methods.push(&e.method);

@@ -650,7 +650,9 @@ fn pooled_seeds_fly_each_seeds_own_worlds() {
     let all = t.path().join("all");
     let stdout = pooled(&all, "11,4242,31337", &[]);
     assert!(
-        stdout.starts_with("6 worlds, base seeds 11, 4242, 31337 (2 worlds each); "),
+        stdout.starts_with(
+            "6 runs of the scenario's one world, base seeds 11, 4242, 31337 (2 runs each); "
+        ),
         "{stdout}"
     );
     let (worlds, rows) = rows_without_world(&read(&all.join("runs.csv")));
@@ -662,7 +664,9 @@ fn pooled_seeds_fly_each_seeds_own_worlds() {
         let alone = t.path().join(seed);
         let stdout = pooled(&alone, seed, &[]);
         assert!(
-            stdout.starts_with(&format!("2 worlds, seed {seed}; ")),
+            stdout.starts_with(&format!(
+                "2 runs of the scenario's one world, seed {seed}; "
+            )),
             "{stdout}"
         );
         let text = read(&alone.join("runs.csv"));
@@ -719,7 +723,8 @@ fn a_pooled_batch_sharded_and_merged_is_the_unsharded_batch() {
         );
         assert!(
             stdout.starts_with(&format!(
-                "2 worlds (shard {}/2 of a batch of 4), base seeds 5, 6 (2 worlds each); ",
+                "2 runs of the scenario's one world (shard {}/2 of a batch of 4), base seeds 5, 6 \
+                 (2 runs each); ",
                 i + 1
             )),
             "{stdout}"
@@ -737,7 +742,7 @@ fn a_pooled_batch_sharded_and_merged_is_the_unsharded_batch() {
         shards[0].to_str().unwrap(),
     ]);
     assert!(
-        stdout.starts_with("4 worlds, base seeds 5, 6 (2 worlds each); "),
+        stdout.starts_with("4 runs of the scenario's one world, base seeds 5, 6 (2 runs each); "),
         "{stdout}"
     );
     for f in ["runs.csv", "summary.json"] {
@@ -809,4 +814,127 @@ fn a_bad_seed_list_is_an_error_naming_it() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.exists());
+}
+
+#[test]
+fn a_batch_that_fails_leaves_nothing_and_the_next_try_says_why_again() {
+    // A world the generator cannot make failed the batch but left `.OUT.partial/`, and the
+    // next try called it "an interrupted batch".
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("b");
+    let args = [
+        "batch",
+        "paper",
+        "--runs",
+        "2",
+        "--no-report",
+        "--set",
+        "world.obstacles=900",
+        "--set",
+        "world.max_tries=3",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for attempt in 0..2 {
+        let o = Command::new(BIN)
+            .args(args)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "attempt {attempt}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains("no world satisfying its constraints"), "{e}");
+        assert!(!e.contains("interrupted"), "attempt {attempt}: {e}");
+        let left: Vec<String> = std::fs::read_dir(t.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(left.is_empty(), "attempt {attempt} left {left:?}");
+    }
+}
+
+#[test]
+fn a_batch_over_an_explicit_world_says_it_is_one_world() {
+    // `small` lists its targets and obstacles: its "worlds" are one world, flown with other
+    // seeds. The summary says so and what the seeds vary; a planner that draws nothing flies
+    // the same mission every time.
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("b");
+    let stdout = bin_ok(&[
+        "batch",
+        "small",
+        "--runs",
+        "3",
+        "--methods",
+        "mtpm,uniform+lawnmower",
+        "--set",
+        "max_steps=200",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        stdout.starts_with("3 runs of the scenario's one world, seed 1; "),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("note: the scenario lists its world"),
+        "{stdout}"
+    );
+    let s = json(&out.join("summary.json"));
+    let e = &s["explicit_world"];
+    let varies: Vec<&str> = e["varies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(varies.len(), 1, "{varies:?}");
+    assert!(
+        varies[0].contains("UAVs' random decision streams"),
+        "{varies:?}"
+    );
+    // The lawnmower draws no random number: its three rows are one mission; the ACO-APF
+    // roulette's are not.
+    assert_eq!(e["identical"], serde_json::json!(["uniform+lawnmower"]));
+    let runs = read(&out.join("runs.csv"));
+    let lawn: Vec<&str> = runs
+        .lines()
+        .filter(|l| l.contains(",uniform+lawnmower,"))
+        .map(|l| l.splitn(4, ',').nth(3).unwrap())
+        .collect();
+    assert!(
+        lawn.len() == 3 && lawn.iter().all(|l| *l == lawn[0]),
+        "{runs}"
+    );
+    // The report says it too.
+    let o = Command::new(BIN)
+        .args(["report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = read(&out.join("report.html"));
+    assert!(
+        html.contains("id=\"explicit-world\""),
+        "no note in the report"
+    );
+    // A generated world's batch has no such note.
+    let generated = t.path().join("g");
+    let stdout = bin_ok(&[
+        "batch",
+        "paper",
+        "--runs",
+        "2",
+        "--set",
+        "max_steps=100",
+        "--no-report",
+        "--out",
+        generated.to_str().unwrap(),
+    ]);
+    assert!(stdout.starts_with("2 worlds, seed "), "{stdout}");
+    assert!(
+        json(&generated.join("summary.json"))
+            .get("explicit_world")
+            .is_none()
+    );
 }

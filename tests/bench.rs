@@ -319,3 +319,84 @@ fn a_sharded_suite_gives_the_table_of_an_unsharded_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("pd50"));
 }
+
+#[test]
+fn bench_reuses_only_the_batches_asked_for_and_tabulates_only_them() {
+    // A stored batch of another --runs was "kept" and its runs tabulated; so were scenarios
+    // and seeds not asked for.
+    let bin = env!("CARGO_BIN_EXE_swarmsearch");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("suite");
+    let bench = |runs: &str, seeds: &str, extra: &[&str]| {
+        let mut args = vec![
+            "bench",
+            "--runs",
+            runs,
+            "--seeds",
+            seeds,
+            "--scenarios",
+            "short",
+            "--methods",
+            "mtpm,uniform+lawnmower",
+            "--set",
+            "max_steps=120",
+            "--jobs",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        Command::new(bin).args(&args).output().unwrap()
+    };
+    let ok = |o: std::process::Output| {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    ok(bench("2", "9", &[]));
+    // The same arguments: the batch is reused.
+    let e = ok(bench("2", "9", &[]));
+    assert!(e.contains("is this batch, kept"), "{e}");
+    // Another --runs: refused, naming what differs; nothing is run or replaced.
+    let before = std::fs::read(out.join("short/seed9/runs.csv")).unwrap();
+    let o = bench("3", "9", &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("runs is 2 there but 3 here") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read(out.join("short/seed9/runs.csv")).unwrap(),
+        before
+    );
+    // --force runs it again with the runs asked for.
+    ok(bench("3", "9", &["--force"]));
+    let lb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(lb["entries"][0]["worlds"], 3);
+    // Another seed beside it: the table is of that seed alone.
+    ok(bench("3", "10", &[]));
+    let lb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(lb["seeds"], serde_json::json!([10]));
+    assert!(
+        lb["entries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|e| e["worlds"] == 3),
+        "{lb}"
+    );
+    // --table-only tabulates every stored batch unless told which.
+    let o = Command::new(bin)
+        .args(["bench", "--table-only", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    ok(o);
+    let lb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(lb["seeds"], serde_json::json!([9, 10]));
+    let md = std::fs::read_to_string(out.join("bench.md")).unwrap();
+    // Only the methods run have a column.
+    assert!(!md.contains("mtpm+tour"), "{md}");
+}

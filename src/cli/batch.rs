@@ -13,7 +13,7 @@ use swarmsearch::experiment::files::{
     Manifest, PartialBatch, ResumeError, check_finished, partial_dir, remove_partial_files,
 };
 use swarmsearch::experiment::sweep::{Vary, run_sweep, sweep_csv};
-use swarmsearch::experiment::{BatchSpec, Progress, RunRow, Shard};
+use swarmsearch::experiment::{BatchError, BatchSpec, Progress, RunRow, Shard};
 use swarmsearch::methods::Method;
 use swarmsearch::scenario::Override;
 
@@ -428,6 +428,32 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     Ok((spec, manifest))
 }
 
+/// Run the batch into its staging directory `partial`, the bar showing its progress. A failure
+/// another try would repeat (a world the generator cannot make, no worker threads) removes the
+/// staging directory, so that a failed batch leaves nothing behind; one writing a run's files
+/// (a full disk) keeps it, its finished runs to be finished as `again` says.
+pub(super) fn run_staged(
+    spec: &BatchSpec,
+    bar: &Bar,
+    partial: PartialBatch,
+    what: &str,
+    again: &str,
+) -> Result<(PartialBatch, Vec<swarmsearch::experiment::batch::RunResult>), Failure> {
+    let result = run_batch_with(spec, bar, &|w, m| partial.is_done(w, m), &partial);
+    bar.finish();
+    match result {
+        Ok(results) => Ok((partial, results)),
+        Err(e @ BatchError::Output(_)) => Err(Failure::Input(format!(
+            "{what}: {e}; the finished runs are kept in {}: {again}",
+            partial.stage().display()
+        ))),
+        Err(e) => {
+            partial.discard();
+            Err(Failure::Input(format!("{what}: {e}")))
+        }
+    }
+}
+
 fn default_out(a: &BatchArgs, name: &str, suffix: &str) -> PathBuf {
     a.out
         .clone()
@@ -441,7 +467,7 @@ pub fn batch(a: BatchArgs) -> Result<(), Failure> {
     if let (None, Some(s)) = (&a.out, spec.shard) {
         dir = PathBuf::from(format!("{}-shard{}of{}", dir.display(), s.index, s.count));
     }
-    run_and_write(&spec, &manifest, &dir, a.force, a.resume)?;
+    run_and_write(&spec, &manifest, &dir, a.force, a.resume, true)?;
     if !a.no_report {
         super::report(&dir)?;
     }
@@ -454,6 +480,7 @@ fn run_and_write(
     dir: &Path,
     force: bool,
     resume: bool,
+    interruptible: bool,
 ) -> Result<(), Failure> {
     let resume_err = |e: ResumeError| Failure::Input(e.to_string());
     let at = swarmsearch::output::OutDir::of(dir);
@@ -500,9 +527,18 @@ fn run_and_write(
         total.saturating_sub(partial.done.len()) as u64,
         &manifest.methods,
     );
-    let results = run_batch_with(spec, &bar, &|w, m| partial.is_done(w, m), &partial)
-        .map_err(|e| Failure::Input(format!("{}: {e}", manifest.scenario.name)))?;
-    bar.finish();
+    if interruptible {
+        super::interrupt::hint_on_interrupt(format!(
+            "the finished runs are kept in {}; `{}` finishes the batch",
+            stage.display(),
+            super::interrupt::resume_command()
+        ));
+    }
+    let again = format!(
+        "`{}` finishes the batch",
+        super::interrupt::resume_command()
+    );
+    let (partial, results) = run_staged(spec, &bar, partial, &manifest.scenario.name, &again)?;
     let ran = results.len();
     let summary = partial.finish(dir, results, manifest, force)?;
     print!("{}", table(&summary));
@@ -543,7 +579,14 @@ pub fn paper() -> Result<(), Failure> {
     println!(
         "swarmsearch: the paper's comparison (scenarios/paper.ron, {runs} worlds, mtpm vs tpm)"
     );
-    run_and_write(&spec, &manifest, Path::new("results/paper"), true, false)?;
+    run_and_write(
+        &spec,
+        &manifest,
+        Path::new("results/paper"),
+        true,
+        false,
+        false,
+    )?;
     super::report(Path::new("results/paper"))
 }
 

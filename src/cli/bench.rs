@@ -1,13 +1,12 @@
 //! `swarmsearch bench`: the benchmark suite (`docs/BENCHMARK.md`) in one command.
 
-use super::batch::{Bar, methods, shard};
+use super::batch::{Bar, methods, run_staged, shard};
 use super::{Failure, load};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use swarmsearch::bench::{self, Leaderboard};
-use swarmsearch::experiment::batch::run_batch_with;
-use swarmsearch::experiment::files::{Manifest, PartialBatch};
+use swarmsearch::bench::{self, Asked, Leaderboard};
+use swarmsearch::experiment::files::{Manifest, PartialBatch, ResumeError, check_finished};
 use swarmsearch::experiment::{BatchSpec, Shard};
 use swarmsearch::scenario::Override;
 
@@ -51,7 +50,19 @@ pub struct BenchArgs {
 /// `bench`.
 pub fn bench(a: BenchArgs) -> Result<(), Failure> {
     if a.table_only {
-        return table(&a.out);
+        // Only what the flags name (a suite run with other seeds is tabulated whole).
+        let short = |s: &String| s.trim_start_matches("bench/").to_string();
+        // A method as the batches name it (`mtpm+aco_apf` is `mtpm`).
+        let named = |m: &String| {
+            swarmsearch::methods::Method::parse(m, "aco_apf")
+                .map_or_else(|_| m.clone(), |m| m.name().to_string())
+        };
+        let asked = Asked {
+            scenarios: (!a.scenarios.is_empty()).then(|| a.scenarios.iter().map(short).collect()),
+            seeds: (!a.seeds.is_empty()).then(|| a.seeds.clone()),
+            methods: (!a.methods.is_empty()).then(|| a.methods.iter().map(named).collect()),
+        };
+        return table(&a.out, &asked);
     }
     let start = Instant::now();
     let seeds = if a.seeds.is_empty() {
@@ -107,19 +118,12 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
         let ms = methods(&method_names, &method_names[0], &s.planner)?;
         loaded.push((name.clone(), s, ms));
     }
-    let batches = loaded.len() * seeds.len();
-    let mut done = 0;
+    // Every batch's manifest, and every stored one checked against it, before anything runs:
+    // a batch directory is reused only when it is the batch asked for.
+    let mut plan = Vec::new();
     for (name, scenario, ms) in &loaded {
         for &seed in &seeds {
-            done += 1;
             let dir = bench::batch_dir(&a.out, name, seed, shard.map(|s| (s.index, s.count)));
-            if dir.join("runs.csv").exists() && !a.force {
-                eprintln!(
-                    "[{done}/{batches}] {name} seed {seed}: {} exists, kept (--force runs it again)",
-                    dir.display()
-                );
-                continue;
-            }
             let spec = BatchSpec {
                 scenario: scenario.clone(),
                 methods: ms.clone(),
@@ -131,20 +135,54 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
                 example: false,
             };
             let manifest = Manifest::new(&spec, ms[0].name().to_string());
-            let t = Instant::now();
-            let partial = PartialBatch::create(&dir, &spec, &manifest)?;
-            let bar = Bar::new((manifest.worlds.len() * ms.len()) as u64, &manifest.methods);
-            let results = run_batch_with(&spec, &bar, &|w, m| partial.is_done(w, m), &partial)
-                .map_err(|e| Failure::Input(format!("{name} seed {seed}: {e}")))?;
-            bar.finish();
-            let n = results.len();
-            partial.finish(&dir, results, &manifest, true)?;
+            let stored = dir.join("runs.csv").exists() && !a.force;
+            if stored {
+                check_finished(&dir, &manifest, false).map_err(|e| mismatch(&dir, e))?;
+            }
+            plan.push((name, seed, dir, spec, manifest, stored));
+        }
+    }
+    let batches = plan.len();
+    super::interrupt::hint_on_interrupt(
+        "the finished runs of the batch under way are kept; the same command again finishes \
+         it and reuses the batches done"
+            .into(),
+    );
+    for (done, (name, seed, dir, spec, manifest, stored)) in plan.into_iter().enumerate() {
+        let done = done + 1;
+        if stored {
             eprintln!(
-                "[{done}/{batches}] {name} seed {seed}: {n} runs in {:.1} s, {}",
-                t.elapsed().as_secs_f64(),
+                "[{done}/{batches}] {name} seed {seed}: {} is this batch, kept (--force runs it \
+                 again)",
                 dir.display()
             );
+            continue;
         }
+        let t = Instant::now();
+        let partial = match PartialBatch::resume(&dir, &spec, &manifest) {
+            Ok(Some(p)) if !a.force => {
+                eprintln!(
+                    "[{done}/{batches}] {name} seed {seed}: resuming, {} run(s) done",
+                    p.done.len()
+                );
+                p
+            }
+            Ok(_) => PartialBatch::create(&dir, &spec, &manifest)?,
+            Err(_) if a.force => PartialBatch::create(&dir, &spec, &manifest)?,
+            Err(e) => return Err(mismatch(&dir, e)),
+        };
+        let left = manifest.worlds.len() * spec.methods.len() - partial.done.len();
+        let bar = Bar::new(left as u64, &manifest.methods);
+        let what = format!("{name} seed {seed}");
+        let again = "the same command again finishes it";
+        let (partial, results) = run_staged(&spec, &bar, partial, &what, again)?;
+        let n = results.len();
+        partial.finish(&dir, results, &manifest, true)?;
+        eprintln!(
+            "[{done}/{batches}] {name} seed {seed}: {n} runs in {:.1} s, {}",
+            t.elapsed().as_secs_f64(),
+            dir.display()
+        );
     }
     eprintln!(
         "suite v{}: {batches} batches in {:.1} s on {jobs} threads",
@@ -158,12 +196,51 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
         );
         return Ok(());
     }
-    table(&a.out)
+    let names: Vec<String> = loaded
+        .iter()
+        .flat_map(|(_, _, ms)| ms.iter().map(|m| m.name().to_string()))
+        .collect();
+    let asked = Asked {
+        scenarios: Some(
+            scenarios
+                .iter()
+                .map(|s| s.trim_start_matches("bench/").to_string())
+                .collect(),
+        ),
+        seeds: Some(seeds),
+        methods: Some(names),
+    };
+    table(&a.out, &asked)
 }
 
-/// The leaderboard of every batch under `out`, printed and written.
-fn table(out: &Path) -> Result<(), Failure> {
+/// A stored batch that is not the one asked for: what differs, and what to do.
+fn mismatch(dir: &Path, e: ResumeError) -> Failure {
+    match e {
+        ResumeError::Differs { differences, .. } => Failure::Input(format!(
+            "{}: a batch made with other arguments is stored there ({}); bench reuses a batch \
+             only when it is the one asked for: give the same --runs, --methods and --set, or \
+             --force to run it again, or another --out",
+            dir.display(),
+            differences.join("; ")
+        )),
+        other => Failure::Input(format!(
+            "{}: the stored batch cannot be checked: {other}; --force runs it again",
+            dir.display()
+        )),
+    }
+}
+
+/// The leaderboard of the batches under `out` that were asked for, printed and written.
+fn table(out: &Path, asked: &Asked) -> Result<(), Failure> {
     let rows = bench::read_rows(out).map_err(|e| Failure::Input(e.to_string()))?;
+    let rows = asked.select(rows);
+    if rows.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: no runs of {} under it",
+            out.display(),
+            asked.describe()
+        )));
+    }
     let lb: Leaderboard = bench::leaderboard(&rows);
     let md = lb.markdown();
     swarmsearch::output::write_atomic(&out.join("bench.md"), md.as_bytes())?;

@@ -2,6 +2,7 @@
 
 mod batch;
 mod bench;
+mod interrupt;
 mod run;
 
 use clap::{Parser, Subcommand};

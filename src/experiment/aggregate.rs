@@ -91,6 +91,10 @@ pub struct BatchSummary {
     pub intervals: String,
     /// Timeouts per method.
     pub timeouts: BTreeMap<String, u32>,
+    /// For a scenario that lists its world: that every run flies it, and what the runs'
+    /// seeds still vary (absent for generated worlds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explicit_world: Option<super::variation::ExplicitWorld>,
 }
 
 /// Per-world values of `metric` for `method`, in world order; worlds where the metric is
@@ -161,6 +165,7 @@ pub fn summarise(
         paper: BTreeMap::new(),
         intervals: INTERVALS.into(),
         timeouts: BTreeMap::new(),
+        explicit_world: None,
     };
     for m in methods {
         let mut per = BTreeMap::new();
@@ -236,9 +241,19 @@ impl BatchSummary {
     }
 }
 
-/// "30 worlds", or for a shard "2 worlds (shard 1/3 of a batch of 6)".
+/// "30 worlds", or for a shard "2 worlds (shard 1/3 of a batch of 6)"; "30 runs of the
+/// scenario's one world" when it lists its world.
 pub fn worlds_phrase(s: &BatchSummary) -> String {
-    let n = |k: u32| format!("{k} world{}", if k == 1 { "" } else { "s" });
+    let n = |k: u32| {
+        if s.explicit_world.is_some() {
+            format!(
+                "{k} run{} of the scenario's one world",
+                if k == 1 { "" } else { "s" }
+            )
+        } else {
+            format!("{k} world{}", if k == 1 { "" } else { "s" })
+        }
+    };
     match s.shard {
         Some(sh) => format!(
             "{} (shard {}/{} of a batch of {})",
@@ -257,9 +272,14 @@ pub fn seeds_phrase(s: &BatchSummary) -> String {
     if s.seeds.len() > 1 {
         let list: Vec<String> = s.seeds.iter().map(u64::to_string).collect();
         format!(
-            "base seeds {} ({} worlds each)",
+            "base seeds {} ({} {} each)",
             list.join(", "),
-            s.batch_runs / s.seeds.len() as u32
+            s.batch_runs / s.seeds.len() as u32,
+            if s.explicit_world.is_some() {
+                "runs"
+            } else {
+                "worlds"
+            }
         )
     } else {
         format!("seed {}", s.seed)
@@ -363,14 +383,22 @@ pub fn table(s: &BatchSummary) -> String {
         rows.push(row);
     }
     t.push_str(&columns(&rows, ""));
+    if let Some(e) = &s.explicit_world {
+        t.push_str(&format!("note: {}\n", e.note));
+    }
     for (m, cmp) in &s.comparisons {
         let reference = match (paper, m.as_str(), s.baseline.as_str()) {
             (true, "mtpm", "tpm") => "; paper: +14.6% captured, +10.7% coverage",
             _ => "",
         };
         t.push_str(&format!(
-            "\n{m} vs {} (paired over worlds{reference})\n",
-            s.baseline
+            "\n{m} vs {} (paired over {}{reference})\n",
+            s.baseline,
+            if s.explicit_world.is_some() {
+                "runs"
+            } else {
+                "worlds"
+            }
         ));
         let mut rows = vec![vec![
             "metric".to_string(),
@@ -457,6 +485,7 @@ mod tests {
             paper: BTreeMap::new(),
             intervals: INTERVALS.into(),
             timeouts: BTreeMap::new(),
+            explicit_world: None,
         };
         if paper {
             for (m, metric, v) in PAPER {

@@ -136,6 +136,8 @@ pub fn write_rows(
     );
     summary.shard = manifest.shard;
     summary.batch_runs = manifest.runs;
+    summary.explicit_world =
+        super::variation::explicit_world(&manifest.scenario, rows, &manifest.methods);
     let summary = summary.with_paper(&manifest.scenario);
     let mut value = serde_json::to_value(&summary).expect("plain data");
     value["scenario"] = serde_json::to_value(&manifest.scenario).expect("plain data");
@@ -509,6 +511,19 @@ impl PartialBatch {
         publish(&self.stage, dir, replace)?;
         remove_partial_files(dir);
         Ok(summary)
+    }
+
+    /// Remove the staging directory: for a batch that failed in a way another try would
+    /// repeat (a world the generator cannot make), whose runs no `--resume` could finish.
+    pub fn discard(self) {
+        drop(self.rows);
+        drop(self.times);
+        let _ = std::fs::remove_dir_all(&self.stage);
+    }
+
+    /// The staging directory (`.NAME.partial` beside the batch's).
+    pub fn stage(&self) -> &Path {
+        &self.stage
     }
 
     fn steps_file(&self, world: u32, method: &str) -> PathBuf {

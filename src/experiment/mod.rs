@@ -7,6 +7,7 @@ pub mod files;
 pub mod merge;
 pub mod stats;
 pub mod sweep;
+pub mod variation;
 
 pub use aggregate::{BatchSummary, PAPER, summarise};
 pub use batch::{BatchError, BatchSpec, Progress, RunRow, Shard, run_batch};

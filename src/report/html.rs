@@ -304,6 +304,13 @@ counts at least 0, captured at most the targets); <em>n</em> where there are too
             ""
         }
     );
+    if let Some(note) = s.pointer("/explicit_world/note").and_then(Value::as_str) {
+        let _ = writeln!(
+            h,
+            "<p id=\"explicit-world\"><strong>One world, many runs:</strong> {}</p>",
+            escape(note)
+        );
+    }
     let pcol = |label: &str| {
         if paper {
             format!("<th class=\"paper\">{label}</th>")
