@@ -353,6 +353,27 @@ fn bench_reuses_only_the_batches_asked_for_and_tabulates_only_them() {
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
     ok(bench("2", "9", &[]));
+    // The suite's own report: the leaderboard and each scenario's figures, self-contained.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("id=\"leaderboard\"") && html.contains("<svg"),
+        "{html}"
+    );
+    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
+    assert!(out.join("figures/short-methods.png").exists());
+    // `report` takes the suite's directory, and one of its batches (which keeps no example
+    // run: it gets the figures of all its worlds).
+    for d in [out.clone(), out.join("short/seed9")] {
+        let o = Command::new(bin).arg("report").arg(&d).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            d.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(d.join("report.html").exists());
+    }
+    assert!(out.join("short/seed9/figures/methods.svg").exists());
     // The same arguments: the batch is reused.
     let e = ok(bench("2", "9", &[]));
     assert!(e.contains("is this batch, kept"), "{e}");

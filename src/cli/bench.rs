@@ -45,6 +45,9 @@ pub struct BenchArgs {
     /// Only make the table from the batch directories under --out (after sharded runs).
     #[arg(long)]
     pub table_only: bool,
+    /// Do not draw the suite's figures and report.html.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// `bench`.
@@ -62,7 +65,7 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
             seeds: (!a.seeds.is_empty()).then(|| a.seeds.clone()),
             methods: (!a.methods.is_empty()).then(|| a.methods.iter().map(named).collect()),
         };
-        return table(&a.out, &asked);
+        return table(&a.out, &asked, a.no_report);
     }
     let start = Instant::now();
     let seeds = if a.seeds.is_empty() {
@@ -210,7 +213,7 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
         seeds: Some(seeds),
         methods: Some(names),
     };
-    table(&a.out, &asked)
+    table(&a.out, &asked, a.no_report)
 }
 
 /// A stored batch that is not the one asked for: what differs, and what to do.
@@ -231,7 +234,7 @@ fn mismatch(dir: &Path, e: ResumeError) -> Failure {
 }
 
 /// The leaderboard of the batches under `out` that were asked for, printed and written.
-fn table(out: &Path, asked: &Asked) -> Result<(), Failure> {
+fn table(out: &Path, asked: &Asked, no_report: bool) -> Result<(), Failure> {
     let rows = bench::read_rows(out).map_err(|e| Failure::Input(e.to_string()))?;
     let rows = asked.select(rows);
     if rows.is_empty() {
@@ -254,5 +257,19 @@ fn table(out: &Path, asked: &Asked) -> Result<(), Failure> {
         "wrote {}, bench.csv and bench.json",
         out.join("bench.md").display()
     );
+    if !no_report {
+        let t = Instant::now();
+        let spinner = super::progress::Spinner::new("drawing the suite's report");
+        let r = swarmsearch::report::suite::write_suite_report(out, asked)
+            .map_err(|e| Failure::Input(e.to_string()));
+        spinner.finish();
+        let r = r?;
+        println!(
+            "wrote {} ({} figures, {:.1} s)",
+            r.html.display(),
+            r.figures.len(),
+            t.elapsed().as_secs_f64()
+        );
+    }
     Ok(())
 }

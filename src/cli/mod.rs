@@ -3,6 +3,7 @@
 mod batch;
 mod bench;
 mod interrupt;
+mod progress;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -43,9 +44,10 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Merge the directories of `batch --shard` runs into one batch.
     Merge(batch::MergeArgs),
-    /// Draw the figures and the self-contained report.html of a run or batch directory.
+    /// Draw the figures and the self-contained report.html of a run, batch or suite directory.
     Report {
-        /// A directory written by `run`, `batch` or `merge`.
+        /// A directory written by `run`, `batch`, `merge` or `bench` (a suite directory, or
+        /// one of its batches).
         dir: PathBuf,
     },
     /// Check a scenario file without running it.
@@ -127,7 +129,10 @@ pub fn main() -> i32 {
 /// `report DIR`: figures and report.html.
 pub fn report(dir: &Path) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let r = swarmsearch::report::write_report(dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let spinner = progress::Spinner::new(&format!("drawing the report of {}", dir.display()));
+    let r = swarmsearch::report::write_report(dir).map_err(|e| Failure::Input(e.to_string()));
+    spinner.finish();
+    let r = r?;
     println!(
         "wrote {} ({} figures, {:.1} s)",
         r.html.display(),

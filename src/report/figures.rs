@@ -129,10 +129,20 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
             run: r,
         })
         .collect();
-    let mut jobs = map_jobs(&runs, dir);
-    jobs.extend(curve_jobs(&curves, dir));
+    // A batch that kept no example run (a suite batch) has only the figures of all its
+    // worlds, numbered from 1.
+    let mut jobs = if runs.is_empty() {
+        Vec::new()
+    } else {
+        let mut jobs = map_jobs(&runs, dir);
+        jobs.extend(curve_jobs(&curves, dir));
+        jobs
+    };
     if let Input::Batch(b) = input {
-        jobs.extend(batch_jobs(b, dir));
+        jobs.extend(batch_jobs(b, dir, jobs.len() + 1));
+    }
+    if runs.is_empty() {
+        return jobs.into_par_iter().map(|job| job()).collect();
     }
     // The replay takes longest, so it starts at once while the other figures share the rest.
     let number = jobs.len();
@@ -142,6 +152,19 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
     );
     figs.push(replay);
     figs.into_iter().collect()
+}
+
+/// Draws a figure once, as SVG, `draw` given the drawing area of an SVG of `size` px; its SVG
+/// and PNG files under `dir` as `name.svg` and `name.png`.
+pub(crate) fn vector_figure(
+    dir: &Path,
+    name: &str,
+    caption: String,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<Figure, ReportError> {
+    let svg = draw_svg!(name, size, draw);
+    vector(dir, name, caption, size, svg)
 }
 
 /// Figures 1-3: the world, the priors (linear and log) and the UAV paths.
@@ -211,12 +234,12 @@ fn curve_jobs<'a>(cs: &'a [Curve<'a>], dir: &'a Path) -> Vec<Job<'a>> {
     ]
 }
 
-/// Figures 7 on of a batch, numbered in order: per-world results and paired differences (for
+/// Figures `first` on of a batch (7, after the example's), numbered in order: per-world results and paired differences (for
 /// at most [`methods_fig::FEW_METHODS`] methods: with more they are unreadable), the methods'
 /// means with CIs, and captures over time (when `runs.csv` has every run's capture steps).
-fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path) -> Vec<Job<'a>> {
+fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path, first: usize) -> Vec<Job<'a>> {
     let mut jobs: Vec<Job<'a>> = Vec::new();
-    let mut number = 7;
+    let mut number = first;
     let few = b.methods.len() <= methods_fig::FEW_METHODS;
     if few {
         jobs.push(Box::new(move || {

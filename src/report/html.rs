@@ -8,7 +8,7 @@ use super::figures::{Embed, Figure};
 use super::load::{BatchData, Input, RunData};
 use super::output::b64;
 
-const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1280px;color:#222;padding:0 1em}\
+pub(super) const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1280px;color:#222;padding:0 1em}\
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 7px;text-align:right}\
 th{background:#eee}td:first-child,th:first-child{text-align:left}figure{margin:2em 0}\
 figure svg,figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.95em;color:#333}\
@@ -456,6 +456,15 @@ const BATCH_FIGURES: [&str; 4] = ["per_world", "differences", "methods", "captur
 
 /// Which world the example runs (Figures 1-6 and the replay) come from.
 fn example_note(h: &mut String, b: &BatchData, figs: &[Figure]) {
+    if b.examples.is_empty() {
+        let _ = writeln!(
+            h,
+            "<p>This batch kept no example run (a batch of the benchmark suite: <code>bench</code> \
+             keeps none), so there are no maps, curves or replay: the figures cover all {} worlds.</p>",
+            num(b.summary.get("runs"), 0)
+        );
+        return;
+    }
     let seed = b
         .examples
         .first()
@@ -496,7 +505,7 @@ fn rel(a: Option<f64>, b: Option<f64>) -> String {
     }
 }
 
-fn figure(h: &mut String, f: &Figure) {
+pub(super) fn figure(h: &mut String, f: &Figure) {
     let files: Vec<String> = f
         .files
         .iter()

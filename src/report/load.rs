@@ -217,7 +217,8 @@ pub struct BatchData {
     /// Whether `runs.csv` has the `capture_steps` column (batches written before it existed
     /// do not).
     pub has_capture_steps: bool,
-    /// Example run of world 0 for each method (same order as `methods`).
+    /// Example run of world 0 for each method (same order as `methods`); none for a batch
+    /// that kept none (a suite batch).
     pub examples: Vec<RunData>,
 }
 
@@ -351,7 +352,10 @@ fn load_batch(dir: &Path, summary: Value) -> Result<BatchData, ReportError> {
     if !dir.join("runs.csv").is_file() {
         absent.push("runs.csv".into());
     }
-    for m in &methods {
+    // A suite batch (`bench`) keeps no example run: its report has the figures of all its
+    // worlds alone. A batch that kept some keeps one of every method.
+    let with_examples = dir.join("example").is_dir();
+    for m in methods.iter().filter(|_| with_examples) {
         if !dir.join("example").join(m).join("summary.json").is_file() {
             absent.push(format!("example/{m}/"));
         }
@@ -368,6 +372,7 @@ fn load_batch(dir: &Path, summary: Value) -> Result<BatchData, ReportError> {
     // Loaded in parallel; the first failure in method order is reported.
     let examples: Vec<Result<RunData, ReportError>> = methods
         .par_iter()
+        .filter(|_| with_examples)
         .map(|m| load_run(&dir.join("example").join(m)))
         .collect();
     let examples = examples.into_iter().collect::<Result<Vec<_>, _>>()?;

@@ -21,6 +21,7 @@ pub mod prior_fig;
 pub mod raster;
 pub mod replay;
 pub mod sensing;
+pub mod suite;
 pub mod synthetic;
 pub mod world_fig;
 
@@ -39,13 +40,18 @@ pub struct ReportSummary {
 
 /// Writes the figures and `report.html` of a run or batch directory.
 ///
-/// The kind of `dir` is taken from `summary.json` (`"kind": "run"` or `"batch"`). Every file is
+/// The kind of `dir` is taken from `summary.json` (`"kind": "run"` or `"batch"`); a benchmark
+/// suite's directory (`bench --out`, no `summary.json`) gets the suite's report
+/// ([`suite::write_suite_report`]). Every file is
 /// written under a temporary name and renamed into place, the figures first and `report.html`
 /// last. A directory with missing inputs gives [`ReportError::Missing`] naming them.
 ///
 /// The figures are drawn in parallel (rayon); the output does not depend on the number of
 /// threads.
 pub fn write_report(dir: &Path) -> Result<ReportSummary, ReportError> {
+    if suite::is_suite_dir(dir) {
+        return suite::write_suite_report(dir, &suite::asked_of(dir)?);
+    }
     palette::ensure_font();
     let input = load::load(dir)?;
     let fig_dir = dir.join("figures");
