@@ -32,9 +32,11 @@ fn decode_png(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     (info.width, info.height, px)
 }
 
+/// A figure's PNG: its SVG's `size` at `PNG_SCALE` pixels a unit, and not blank.
 fn assert_png(path: &Path, size: (u32, u32)) -> Vec<[u8; 3]> {
     let (w, h, px) = decode_png(path);
-    assert_eq!((w, h), size, "{}", path.display());
+    let k = swarmsearch::report::raster::PNG_SCALE;
+    assert_eq!((w, h), (size.0 * k, size.1 * k), "{}", path.display());
     let distinct: HashSet<[u8; 3]> = px.iter().copied().collect();
     assert!(distinct.len() > 2, "{} looks blank", path.display());
     px
@@ -135,10 +137,11 @@ fn run_report_writes_every_figure() {
     let o = SyntheticRun::default();
     write_synthetic_run(&dir, &o).unwrap();
     let summary = write_report(&dir).unwrap();
+    let world = swarmsearch::report::load::load_run(&dir).unwrap().world;
     let f = dir.join("figures");
     for name in ["world", "coverage", "captured", "obstacle_distance"] {
         let size = if name == "world" {
-            world_fig::SIZE
+            world_fig::size(&world)
         } else {
             curves::SIZE
         };
@@ -146,11 +149,11 @@ fn run_report_writes_every_figure() {
         assert_vector_svg(&f.join(format!("{name}.svg")));
     }
     for name in ["prior", "prior_log"] {
-        let px = assert_png(&f.join(format!("{name}.png")), prior_fig::size(2));
+        let px = assert_png(&f.join(format!("{name}.png")), prior_fig::size(2, &world));
         assert!(distinct(&px) > 50, "{name}: {} colours", distinct(&px));
         assert_layered_svg(&f.join(format!("{name}.svg")));
     }
-    let px = assert_png(&f.join("paths.png"), paths_fig::size(1));
+    let px = assert_png(&f.join("paths.png"), paths_fig::size(1, &world));
     for u in 0..o.uavs {
         assert!(
             uav_colour_present(&px, u),
@@ -239,6 +242,9 @@ fn batch_report_has_batch_figures_and_comparisons() {
     let dir = scratch("batch");
     write_synthetic_batch(&dir, 5, &["mtpm", "tpm"]).unwrap();
     let summary = write_report(&dir).unwrap();
+    let world = swarmsearch::report::load::load_run(&dir.join("example/mtpm"))
+        .unwrap()
+        .world;
     let f = dir.join("figures");
     for name in ["per_world", "differences"] {
         assert_png(
@@ -247,11 +253,11 @@ fn batch_report_has_batch_figures_and_comparisons() {
         );
         assert_vector_svg(&f.join(format!("{name}.svg")));
     }
-    let px = assert_png(&f.join("paths.png"), paths_fig::size(2));
+    let px = assert_png(&f.join("paths.png"), paths_fig::size(2, &world));
     for u in 0..4 {
         assert!(uav_colour_present(&px, u));
     }
-    assert_png(&f.join("prior.png"), prior_fig::size(2));
+    assert_png(&f.join("prior.png"), prior_fig::size(2, &world));
     assert_gif(&f.join("replay.gif"), 300);
     // The methods side by side; no captures over time: this runs.csv, as those written before
     // the column, has no capture_steps.
@@ -630,7 +636,9 @@ fn figure_text_is_set_as_the_svg_sets_it() {
     ] {
         let svg = std::fs::read_to_string(f.join(format!("{name}.svg"))).unwrap();
         let (w, h, png) = decode_png(&f.join(format!("{name}.png")));
-        let once = rasterise(&svg, 1.0, None).unwrap();
+        // The PNG is at PNG_SCALE px a unit: "once" is that scale, "twice" twice it.
+        let k = swarmsearch::report::raster::PNG_SCALE;
+        let once = rasterise(&svg, k as f32, None).unwrap();
         assert_eq!((once.w, once.h), (w, h), "{name}");
         let same = png
             .iter()
@@ -640,8 +648,11 @@ fn figure_text_is_set_as_the_svg_sets_it() {
 
         // Rendered twice as large, the title's glyphs keep their advances: the ink spans twice
         // the width, gap for gap.
-        let twice = rasterise(&svg, 2.0, None).unwrap();
-        let (a, b) = (ink_columns(&once, 0..34), ink_columns(&twice, 0..68));
+        let twice = rasterise(&svg, 2.0 * k as f32, None).unwrap();
+        let (a, b) = (
+            ink_columns(&once, 0..34 * k),
+            ink_columns(&twice, 0..68 * k),
+        );
         let span = |c: &[u32]| f64::from(c[c.len() - 1] - c[0]);
         let ratio = span(&b) / span(&a);
         assert!(
@@ -670,8 +681,9 @@ fn figure_text_is_set_as_the_svg_sets_it() {
     for name in ["prior", "prior_log", "paths"] {
         let svg = std::fs::read_to_string(f.join(format!("{name}.svg"))).unwrap();
         let (w, _, png) = decode_png(&f.join(format!("{name}.png")));
-        let once = rasterise(&svg, 1.0, None).unwrap();
-        let title_rows = (w * 30) as usize;
+        let k = swarmsearch::report::raster::PNG_SCALE;
+        let once = rasterise(&svg, k as f32, None).unwrap();
+        let title_rows = (w * 30 * k) as usize;
         let same = png[..title_rows]
             .iter()
             .zip(once.buf.chunks_exact(3))

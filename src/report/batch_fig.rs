@@ -6,11 +6,13 @@ use serde_json::Value;
 
 use super::error::OrRender;
 use super::load::{self, BatchData, BatchRow};
-use super::mapchart::{font, tick};
+use super::mapchart::{Mark, draw_legend, font, tick};
 use super::palette;
 
-/// Size of each batch figure (px).
-pub const SIZE: (u32, u32) = (900, 760);
+/// Size of each batch figure (px): the charts, and the legend column at their right.
+pub const SIZE: (u32, u32) = (1240, 760);
+/// Width of the legend column (px).
+const LEGEND_W: u32 = 360;
 
 /// A metric shown in the batch figures.
 struct Metric {
@@ -67,12 +69,19 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.1).max(0.5);
-    // Extra room on top for the legend.
-    (lo - pad, hi + pad + (hi - lo + 2.0 * pad) * 0.7)
+    // The legend has a column of its own: the axis spans the values and their intervals.
+    let pad = ((hi - lo) * 0.08).max(0.5);
+    (lo - pad, hi + pad)
 }
 
-/// One panel: per-world series (points and lines) with a mean line and CI band each.
+/// `c` mixed with white, `a` of it: the colour of a translucent patch on white.
+fn light(c: RGBColor, a: f64) -> RGBColor {
+    let m = |v: u8| (f64::from(v) * a + 255.0 * (1.0 - a)).round() as u8;
+    RGBColor(m(c.0), m(c.1), m(c.2))
+}
+
+/// One panel: per-world series (points: the worlds are independent, nothing joins them) with a
+/// mean line and CI band each, and their legend in a column at the right.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -87,7 +96,9 @@ fn panel<DB: DrawingBackend>(
         .chain(zero_line.then_some(0.0));
     let (lo, hi) = range(all);
     let x = (-0.5, worlds as f64 - 0.5);
-    let mut chart = ChartBuilder::on(area)
+    let (w, _) = area.dim_in_pixel();
+    let (area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W));
+    let mut chart = ChartBuilder::on(&area)
         .caption(title, font(17.0))
         .margin(12)
         .x_label_area_size(44)
@@ -99,10 +110,16 @@ fn panel<DB: DrawingBackend>(
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.1))
         .x_desc("world (Monte Carlo run index)")
+        .x_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-9 {
+                format!("{v:.0}")
+            } else {
+                String::new()
+            }
+        })
         .y_desc(y_desc)
         .y_label_formatter(&tick)
         .x_labels(worlds.clamp(2, 12))
-        .x_label_formatter(&|v| format!("{v:.0}"))
         .label_style(font(13.0))
         .axis_desc_style(font(14.0))
         .draw()
@@ -115,18 +132,22 @@ fn panel<DB: DrawingBackend>(
             ))
             .rd()?;
     }
-    for (name, col, pts, (m, clo, chi)) in series {
+    let mut entries = Vec::new();
+    // Each method's points a little to the side of the world's tick, so equal values show.
+    let shift = |i: usize| 0.12 * (i as f64 - (series.len() as f64 - 1.0) / 2.0);
+    for (i, (name, col, pts, (m, clo, chi))) in series.iter().enumerate() {
         let col = *col;
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(x.0, *clo), (x.1, *chi)],
                 col.mix(0.18).filled(),
             )))
-            .rd()?
-            .label(format!("{name}: mean {m:.2} (95% CI {clo:.2} to {chi:.2})"))
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 24, y + 5)], col.mix(0.4).filled())
-            });
+            .rd()?;
+        entries.push((
+            Mark::Patch(light(col, 0.4)),
+            format!("{name}: mean {m:.2} [{clo:.2}, {chi:.2}]"),
+        ));
+        entries.push((Mark::Dot(col), format!("{name}: per world")));
         chart
             .draw_series(DashedLineSeries::new(
                 [(x.0, *m), (x.1, *m)],
@@ -136,26 +157,20 @@ fn panel<DB: DrawingBackend>(
             ))
             .rd()?;
         chart
-            .draw_series(LineSeries::new(pts.clone(), col.stroke_width(1)))
-            .rd()?
-            .label(format!("{name}: per world"))
-            .legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (24, 0)], col.stroke_width(1))
-                    + Circle::new((12, 0), 4, col.filled())
-            });
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, col.filled())))
+            .draw_series(
+                pts.iter()
+                    .map(|&(w, v)| Circle::new((w + shift(i), v), 4, col.filled())),
+            )
             .rd()?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(font(13.0))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .draw()
-        .rd()
+    legend_area
+        .draw(&Text::new(
+            "mean [95% CI] (band, dashed)".to_string(),
+            (8, 34),
+            font(13.0),
+        ))
+        .rd()?;
+    draw_legend(&legend_area, &entries, 64)
 }
 
 fn worlds(batch: &BatchData) -> usize {
@@ -185,7 +200,7 @@ pub fn per_world<DB: DrawingBackend>(
                     .summary
                     .pointer(&format!("/methods/{m}/{}", metric.key));
                 (
-                    m.to_uppercase(),
+                    m.clone(),
                     palette::category(i),
                     pts,
                     stats(node, "mean", &vals, metric.scale),
@@ -222,7 +237,7 @@ pub fn differences<DB: DrawingBackend>(
                 let node = batch
                     .summary
                     .pointer(&format!("/comparisons/{m}/{}", metric.key));
-                let name = format!("{} - {}", m.to_uppercase(), batch.baseline.to_uppercase());
+                let name = format!("{} - {}", m, batch.baseline);
                 (
                     name,
                     palette::category(i),
@@ -233,8 +248,7 @@ pub fn differences<DB: DrawingBackend>(
             .collect();
         let title = format!(
             "Paired difference in {} (method - {})",
-            metric.label,
-            batch.baseline.to_uppercase()
+            metric.label, batch.baseline
         );
         panel(
             area,

@@ -26,13 +26,15 @@ pub struct Curve<'a> {
 type Xy = Cartesian2d<RangedCoordf64, RangedCoordf64>;
 type Chart<'a, DB> = DualCoordChartContext<'a, DB, Xy, Xy>;
 
-/// A chart over steps (bottom axis) and minutes (top axis).
+/// A chart over steps (bottom axis) and minutes (top axis); the y axis is labelled up to
+/// `label_top` (the room above it is the legend's).
 fn step_chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     title: &str,
     curves: &[Curve<'_>],
     y: (f64, f64),
     y_desc: &str,
+    label_top: f64,
 ) -> Result<Chart<'a, DB>, String> {
     let kmax = curves
         .iter()
@@ -55,7 +57,13 @@ fn step_chart<'a, DB: DrawingBackend>(
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.1))
         .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
+        .y_label_formatter(&|v| {
+            if *v <= label_top * (1.0 + 1e-9) {
+                tick(v)
+            } else {
+                String::new()
+            }
+        })
         .x_desc(format!("step k (1 step = {step_s} s)"))
         .y_desc(y_desc)
         .label_style(font(13.0))
@@ -103,6 +111,7 @@ pub fn coverage<DB: DrawingBackend>(
         curves,
         (0.0, 100.0),
         "percent (%)",
+        100.0,
     )?;
     for c in curves {
         let col = c.color;
@@ -151,6 +160,7 @@ pub fn captured<DB: DrawingBackend>(
         curves,
         (0.0, targets + 0.5),
         "targets captured",
+        targets,
     )?;
     for c in curves {
         let col = c.color;
@@ -191,8 +201,12 @@ pub fn obstacle_distance<DB: DrawingBackend>(
     // Show the whole curve unless a far excursion would squash R_safe and R_rep to the axis.
     let cap = r_rep * 20.0;
     let top = data_max.max(r_rep * 3.0).min(cap);
-    let desc = if data_max > cap {
-        format!("distance to nearest obstacle (cells; clipped at {cap})")
+    let clipped = data_max > cap;
+    let desc = if clipped {
+        format!(
+            "distance to nearest obstacle (cells; clipped at {})",
+            tick(&cap)
+        )
     } else {
         "distance to nearest obstacle (cells)".to_string()
     };
@@ -204,11 +218,14 @@ pub fn obstacle_distance<DB: DrawingBackend>(
         curves,
         (0.0, top * (1.08 + 0.07 * rows as f64)),
         &desc,
+        top,
     )?;
     for c in curves {
         let col = c.color;
         let mut first_segment = true;
         for seg in segments(&c.run.steps) {
+            // A distance beyond the cap is drawn at it, as the axis says.
+            let seg: Vec<(f64, f64)> = seg.into_iter().map(|(k, d)| (k, d.min(top))).collect();
             let s = chart
                 .draw_series(LineSeries::new(seg, col.stroke_width(2)))
                 .rd()?;

@@ -124,7 +124,7 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
         .zip(&names)
         .enumerate()
         .map(|(i, (r, n))| Curve {
-            name: n.to_uppercase(),
+            name: n.clone(),
             color: palette::category(i),
             run: r,
         })
@@ -139,7 +139,9 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
         jobs
     };
     if let Input::Batch(b) = input {
-        jobs.extend(batch_jobs(b, dir, jobs.len() + 1));
+        // Figures 1 to 6 are the example's (2a and 2b one number).
+        let first = if runs.is_empty() { 1 } else { 7 };
+        jobs.extend(batch_jobs(b, dir, first));
     }
     if runs.is_empty() {
         return jobs.into_par_iter().map(|job| job()).collect();
@@ -178,13 +180,10 @@ fn map_jobs<'a>(runs: &'a [&'a RunData], dir: &'a Path) -> Vec<Job<'a>> {
     }
     let world: Job<'a> = Box::new(move || {
         let title = "World: obstacles, target orbits, airports";
-        let svg = draw_svg!("world", world_fig::SIZE, |r| world_fig::draw(
-            r,
-            &first.world,
-            title
-        ));
+        let size = world_fig::size(&first.world);
+        let svg = draw_svg!("world", size, |r| world_fig::draw(r, &first.world, title));
         let cap = "Figure 1. The world: obstacles (their union, grey), target orbits with the direction of motion, airports (paper Fig. 2).";
-        vector(dir, "world", cap.into(), world_fig::SIZE, svg)
+        vector(dir, "world", cap.into(), size, svg)
     });
     let mut jobs = vec![world];
     for (name, log) in [("prior", false), ("prior_log", true)] {
@@ -199,13 +198,13 @@ fn map_jobs<'a>(runs: &'a [&'a RunData], dir: &'a Path) -> Vec<Job<'a>> {
                 "Figure 2{}. Initial probability map of each method on one colour scale, {scale} (paper Fig. 3).",
                 if log { "b" } else { "a" }
             );
-            let size = prior_fig::size(priors.len());
+            let size = prior_fig::size(priors.len(), &first.world);
             layered(dir, name, cap, size, prior_fig::render(&priors, &first.world, log))
         }));
     }
     jobs.push(Box::new(move || {
         let cap = "Figure 3. UAV paths, captures (x) and landings (squares) over the world; light blue: cells within R_uav of a flying UAV (paper Fig. 4).";
-        let size = paths_fig::size(runs.len());
+        let size = paths_fig::size(runs.len(), &runs[0].world);
         layered(dir, "paths", cap.into(), size, paths_fig::render(runs))
     }));
     jobs
@@ -256,7 +255,7 @@ fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path, first: usize) -> Vec<Job<'a>>
             ));
             let cap = format!(
                 "Figure {number}. Paired differences per world (method minus {}), with the mean difference and its 95% CI.",
-                b.baseline.to_uppercase()
+                b.baseline
             );
             vector(dir, "differences", cap, batch_fig::SIZE, svg)
         }));
@@ -324,7 +323,7 @@ fn replay_figure(input: &Input, dir: &Path, number: usize) -> Result<Figure, Rep
         replay::render(replay_run, prior).map_err(|e| ReportError::render("replay", e))?;
     let cap = format!(
         "Figure {number}. Replay of the {} mission: the probability map (ln P) fading under search, UAVs (dots, coloured as in Figure 3), targets (squares: white while free, vermillion once captured), obstacles grey; Play animates, the slider picks a frame.",
-        replay_run.method.to_uppercase()
+        replay_run.method
     );
     Ok(Figure {
         name: "replay".into(),

@@ -148,7 +148,7 @@ pub fn colorbar_axis<DB: DrawingBackend>(
         ))
         .rd()?;
         let label = if linear {
-            format!("{v:.1e}")
+            readable(v)
         } else {
             format!("{v:.0}")
         };
@@ -156,6 +156,40 @@ pub fn colorbar_axis<DB: DrawingBackend>(
             .rd()?;
     }
     Ok(())
+}
+
+/// A colour bar's value as a person reads it: `0`, `0.25`, `0.0012`, `3.5 × 10⁻⁶` (three
+/// significant digits at most, powers of ten below 0.001 and from 10 000 on).
+pub fn readable(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_nan() {
+            "n/a".into()
+        } else {
+            format!("{v:.0}")
+        };
+    }
+    let e = v.abs().log10().floor() as i32;
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if (-3..4).contains(&e) {
+        let decimals = (2 - e).max(0) as usize;
+        return trim(format!("{v:.decimals$}"));
+    }
+    let m = v / 10f64.powi(e);
+    let sup: String = e
+        .to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d as usize - '0' as usize],
+        })
+        .collect();
+    format!("{} × 10{sup}", trim(format!("{m:.2}")))
 }
 
 /// A vertical gradient `w` x `h`, high values on top.
@@ -199,6 +233,17 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn colour_bar_values_read_plainly() {
+        assert_eq!(readable(0.0), "0");
+        assert_eq!(readable(0.25), "0.25");
+        assert_eq!(readable(0.0012), "0.0012");
+        assert_eq!(readable(0.003333), "0.00333");
+        assert_eq!(readable(12.5), "12.5");
+        assert_eq!(readable(3.5e-6), "3.5 × 10⁻⁶");
+        assert_eq!(readable(2.0e5), "2 × 10⁵");
     }
 
     #[test]

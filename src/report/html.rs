@@ -105,7 +105,7 @@ fn run_table(h: &mut String, r: &RunData) {
     }
     h.push_str("</tr>\n");
     let rows: Vec<(&str, String, String)> = vec![
-        ("method", num(g("method"), 0), r.method.to_uppercase()),
+        ("method", num(g("method"), 0), r.method.clone()),
         ("steps k", num(g("steps"), 0), num(pg("steps"), 0)),
         ("timed out", num(g("timed_out"), 0), String::new()),
         (
@@ -167,7 +167,7 @@ fn run_table(h: &mut String, r: &RunData) {
 }
 
 /// Batch metrics in display order: key, label, shown as a percentage, decimals.
-const BATCH_METRICS: [(&str, &str, bool, usize); 8] = [
+const BATCH_METRICS: [(&str, &str, bool, usize); 10] = [
     ("captured", "targets captured", false, 2),
     ("coverage", "coverage r_cov", true, 1),
     ("tpm_search_rate", "TPM search rate r_TPM", true, 1),
@@ -181,6 +181,13 @@ const BATCH_METRICS: [(&str, &str, bool, usize); 8] = [
     ("incursions", "incursions inside R_safe", false, 2),
     ("landed", "UAVs landed", false, 2),
     ("lost", "UAVs lost", false, 2),
+    (
+        "separation_violations",
+        "separation violations (steps)",
+        false,
+        2,
+    ),
+    ("last_capture_step", "step k of the last capture", false, 0),
 ];
 
 /// Display label, percentage flag and decimals of a batch metric.
@@ -297,7 +304,7 @@ counts at least 0, captured at most the targets); <em>n</em> where there are too
             let (what, seeds) = seeds_note(s);
             format!("{what} {seeds}")
         },
-        escape(&b.baseline.to_uppercase()),
+        escape(&b.baseline),
         if paper {
             "; the paper's Monte Carlo means (section 5) beside them"
         } else {
@@ -342,7 +349,7 @@ counts at least 0, captured at most the targets); <em>n</em> where there are too
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td>{}</td>{}<td>{}</td>{}<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(&m.to_uppercase()),
+            escape(m),
             cell("captured"),
             pcell(pc.map_or("–".into(), |v| format!("{v:.2}"))),
             cell("coverage"),
@@ -374,8 +381,8 @@ Improvement is the relative change of the mean (n/a when the baseline's mean is 
                 h,
                 "<tr><th colspan=\"{columns}\" class=\"group\">{} vs {}</th></tr>\n<tr><th>metric</th><th>mean difference [95% CI]</th><th>improvement</th>\
 {}<th>p-value</th><th>ahead / tied / behind</th><th>test</th></tr>",
-                escape(&m.to_uppercase()),
-                escape(&b.baseline.to_uppercase()),
+                escape(m),
+                escape(&b.baseline),
                 pcol("paper"),
             );
             let Some(metrics) = metrics.as_object() else {
@@ -394,10 +401,13 @@ Improvement is the relative change of the mean (n/a when the baseline's mean is 
                 let c = &metrics[k.as_str()];
                 let (label, pct, digits) = metric_info(k);
                 let scale = if pct { 100.0 } else { 1.0 };
+                // A difference of steps to one decimal, of counts to one more than their means.
                 let (digits, unit) = if pct {
                     (2, " pp")
+                } else if digits == 0 {
+                    (1, "")
                 } else {
-                    (digits.max(1) + 1, "")
+                    (digits + 1, "")
                 };
                 let f = |v: Option<&Value>| {
                     v.and_then(Value::as_f64)
@@ -528,8 +538,8 @@ pub(super) fn figure(h: &mut String, f: &Figure) {
                 h,
                 "<div class=\"player\"><img id=\"replay-frame\" alt=\"replay\" width=\"{}\" height=\"{}\" src=\"data:image/png;base64,{first}\"><br>\
 <button id=\"replay-play\" type=\"button\">Play</button><input id=\"replay-slider\" type=\"range\" min=\"0\" max=\"{}\" value=\"0\"> <span id=\"replay-label\"></span></div>\n<script>var STEP_S={step_s};var KS={:?};var FRAMES=[",
-                super::replay::SMALL.0,
-                super::replay::SMALL.1,
+                rep.size.0,
+                rep.size.1,
                 rep.frames.len().saturating_sub(1),
                 rep.ks
             );

@@ -58,6 +58,24 @@ pub fn square_area<DB: DrawingBackend>(
     Ok(area.margin(ey / 2, ey - ey / 2, ex / 2, ex - ex / 2))
 }
 
+/// The height of a `w` x `h` map panel cut to the world's aspect: a wide map's panel loses
+/// the rows it would leave blank above and below its map (a tall map's keeps `h`); never below
+/// `min_h`.
+pub fn fitted_height(world: &World, (w, h): (u32, u32), min_h: u32) -> u32 {
+    let mut svg = String::new();
+    let mut probe = || -> Result<(i32, i32), String> {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        let area = root.margin(8, 0, 0, 0).titled("Title", font(17.0)).rd()?;
+        let chart = builder(&area).build_cartesian_2d(0.0..1.0, 0.0..1.0).rd()?;
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        Ok((xr.end - xr.start, yr.end - yr.start))
+    };
+    let Ok((pw, ph)) = probe() else { return h };
+    let need = (f64::from(pw) * world.height as f64 / world.width.max(1) as f64).ceil() as i32;
+    let cut = (ph - need).max(0) as u32;
+    h.saturating_sub(cut).max(min_h.min(h))
+}
+
 /// Builds a map chart (cells on both axes) with axis labels in cells and km.
 pub fn map_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,

@@ -13,28 +13,26 @@ pub const PANEL: (u32, u32) = (640, 680);
 /// Width of the legend column (px).
 pub const LEGEND_W: u32 = 210;
 
-/// Size of the paths figure for `n` panels.
-pub fn size(n: usize) -> (u32, u32) {
-    (PANEL.0 * n as u32 + LEGEND_W, PANEL.1)
+/// Size of the paths figure for `n` panels of `world`: less the blank rows a wide map leaves
+/// (but room for the legend).
+pub fn size(n: usize, world: &super::load::World) -> (u32, u32) {
+    let h = mapchart::fitted_height(world, PANEL, 420);
+    (PANEL.0 * n as u32 + LEGEND_W, h)
 }
 
 /// Draws one panel per run (all on the same world): the vector layer (titles, axes, obstacles,
 /// tracks, markers, legend; no background) and, laid under it, each panel's searched
 /// footprint.
 pub fn render(runs: &[&RunData]) -> Result<(String, Vec<Layer>), String> {
-    let (w, h) = size(runs.len());
+    let (w, h) = size(runs.len(), &runs[0].world);
     let uavs = runs.iter().map(|r| r.tracks.len()).max().unwrap_or(0);
     let mut rects = Vec::new();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         for (i, run) in runs.iter().enumerate() {
-            let area = root.clone().shrink((PANEL.0 * i as u32, 0), PANEL);
-            let title = format!(
-                "{}: UAV paths, k = 0..{}",
-                run.method.to_uppercase(),
-                run.steps.len()
-            );
+            let area = root.clone().shrink((PANEL.0 * i as u32, 0), (PANEL.0, h));
+            let title = format!("{}: UAV paths, k = 0..{}", run.method, run.steps.len());
             let sq = mapchart::square_area(&area, &run.world, &title)?;
             let mut chart = mapchart::map_chart(&sq, &run.world)?;
             rects.push(mapchart::plot_rect(&chart));
@@ -43,9 +41,7 @@ pub fn render(runs: &[&RunData]) -> Result<(String, Vec<Layer>), String> {
         let legend = root
             .clone()
             .shrink((PANEL.0 * runs.len() as u32, 0), (LEGEND_W, h));
-        let mut entries: Vec<(Mark, String)> = (0..uavs)
-            .map(|u| (Mark::Line(palette::category(u)), format!("UAV {u}")))
-            .collect();
+        let mut entries = uav_entries(uavs);
         entries.extend([
             (
                 Mark::Patch(palette::FOOTPRINT),
@@ -70,6 +66,37 @@ pub fn render(runs: &[&RunData]) -> Result<(String, Vec<Layer>), String> {
         .map(|(run, &rect)| footprint(run, rect))
         .collect();
     Ok((svg, layers))
+}
+
+/// Most UAVs listed one by one in the legend; with more, one entry per colour.
+const LISTED: usize = 12;
+
+/// The legend's UAV entries: one per UAV for a few; for more, one per colour naming the UAVs
+/// that share it (`UAVs 3, 11, ..., 59`: the palette has 8 colours), so that no entry is cut
+/// off the figure.
+fn uav_entries(uavs: usize) -> Vec<(Mark, String)> {
+    let colours = palette::OKABE_ITO.len();
+    if uavs <= LISTED {
+        return (0..uavs)
+            .map(|u| (Mark::Line(palette::category(u)), format!("UAV {u}")))
+            .collect();
+    }
+    (0..colours.min(uavs))
+        .map(|c| {
+            let ids: Vec<usize> = (c..uavs).step_by(colours).collect();
+            let label = match ids.as_slice() {
+                [a, b, .., z] if ids.len() > 3 => format!("UAVs {a}, {b}, ..., {z}"),
+                _ => format!(
+                    "UAVs {}",
+                    ids.iter()
+                        .map(usize::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
+            (Mark::Line(palette::category(c)), label)
+        })
+        .collect()
 }
 
 /// Obstacles, tracks, airports, captures, landings and losses of `run` on its panel's chart.

@@ -15,16 +15,17 @@ pub const BAR_W: u32 = 110;
 /// Height of the figure (px).
 pub const HEIGHT: u32 = 520;
 
-/// Size of the prior figure for `n` maps.
-pub fn size(n: usize) -> (u32, u32) {
-    (PANEL_W * n as u32 + BAR_W, HEIGHT)
+/// Size of the prior figure for `n` maps of `world`: less the blank rows a wide map leaves.
+pub fn size(n: usize, world: &World) -> (u32, u32) {
+    let h = mapchart::fitted_height(world, (PANEL_W, HEIGHT), 260);
+    (PANEL_W * n as u32 + BAR_W, h)
 }
 
 /// Draws the priors, on a linear or a log colour scale: the vector layer (titles, axes, the
 /// colour bar's ticks and labels; no background) and the rasters laid under it (each map, the
 /// colour bar's gradient).
 pub fn render(priors: &[&Prior], world: &World, log: bool) -> Result<(String, Vec<Layer>), String> {
-    let (w, h) = size(priors.len());
+    let (w, h) = size(priors.len(), world);
     let max = priors
         .iter()
         .map(|p| heatmap::finite_max(&p.logp))
@@ -40,11 +41,9 @@ pub fn render(priors: &[&Prior], world: &World, log: bool) -> Result<(String, Ve
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         for (i, p) in priors.iter().enumerate() {
-            let area = root
-                .clone()
-                .shrink((PANEL_W * i as u32, 0), (PANEL_W, HEIGHT));
+            let area = root.clone().shrink((PANEL_W * i as u32, 0), (PANEL_W, h));
             let what = if log { "ln P" } else { "P" };
-            let title = format!("{}: initial map ({what})", p.method.to_uppercase());
+            let title = format!("{}: initial map ({what})", p.method);
             let sq = mapchart::square_area(&area, world, &title)?;
             let chart = mapchart::map_chart(&sq, world)?;
             rects.push(mapchart::plot_rect(&chart));

@@ -141,18 +141,34 @@ pub fn rasterise(svg: &str, scale: f32, under: Option<&Canvas>) -> Result<Canvas
     Ok(out)
 }
 
-/// The figure's PNG: `vector` rasterised over white and `layers`, at 1 px a unit.
+/// Pixels of a figure's PNG per unit of its SVG: 2, so that the PNG stays sharp when zoomed
+/// (a 900 x 560 figure is a 1800 x 1120 PNG).
+pub const PNG_SCALE: u32 = 2;
+
+/// The figure's PNG: `vector` rasterised over white and `layers` (each pixel of a layer
+/// [`PNG_SCALE`] pixels a side), at [`PNG_SCALE`] px a unit.
 pub fn figure_png(vector: &str, (w, h): (u32, u32), layers: &[Layer]) -> Result<Vec<u8>, String> {
+    let k = PNG_SCALE as usize;
     let under = if layers.is_empty() {
         None
     } else {
-        let mut c = Canvas::new(w, h);
+        let mut c = Canvas::new(w * PNG_SCALE, h * PNG_SCALE);
         for l in layers {
-            c.blit(l.x, l.y, l.w, &l.pixels);
+            let mut big = Vec::with_capacity(l.pixels.len() * k * k);
+            for row in l.pixels.chunks(l.w.max(1)) {
+                let wide: Vec<[u8; 3]> = row
+                    .iter()
+                    .flat_map(|p| std::iter::repeat_n(*p, k))
+                    .collect();
+                for _ in 0..k {
+                    big.extend_from_slice(&wide);
+                }
+            }
+            c.blit(l.x * k as i32, l.y * k as i32, l.w * k, &big);
         }
         Some(c)
     };
-    rasterise(vector, 1.0, under.as_ref())?.to_png()
+    rasterise(vector, PNG_SCALE as f32, under.as_ref())?.to_png()
 }
 
 /// A line of text (black on white) rendered into a `w` x `h` gray-scale strip, 0 black to 255

@@ -105,11 +105,14 @@ pub fn level(t: f64, levels: usize) -> usize {
     (i + i32::from(x - f64::from(i) >= 0.5)) as usize
 }
 
-/// How the map of a frame is drawn: `n` x `n` pixels of colour levels (0..`levels`) on
-/// `scale`, and the pixels where `mask` holds (obstacles) in colour `masked`.
+/// How the map of a frame is drawn: `w` x `h` pixels of colour levels (0..`levels`) on
+/// `scale` (the map's own aspect), and the pixels where `mask` holds (obstacles) in colour
+/// `masked`.
 pub struct Raster<'m> {
-    /// Width and height (px).
-    pub n: usize,
+    /// Width (px).
+    pub w: usize,
+    /// Height (px).
+    pub h: usize,
     /// Colour scale.
     pub scale: Scale,
     /// Number of colour levels.
@@ -149,7 +152,7 @@ impl<'a> FadingMap<'a> {
             logp: logp.to_vec(),
             cursor: vec![0; run.tracks.len()],
             k_done: 0,
-            pixels: vec![0; raster.n * raster.n],
+            pixels: vec![0; raster.w * raster.h],
             raster,
             dirty: None,
         }
@@ -189,18 +192,18 @@ impl<'a> FadingMap<'a> {
             .apply(&mut self.logp, self.run.world.width, &looks);
     }
 
-    /// The raster of the current step: `n` x `n` palette indices, top row first.
+    /// The raster of the current step: `w` x `h` palette indices, top row first.
     pub fn pixels(&mut self) -> &[u8] {
         let (mw, mh) = (self.run.world.width, self.run.world.height);
-        let n = self.raster.n;
+        let (w, h) = (self.raster.w, self.raster.h);
         match self.dirty.replace(vec![None; self.run.tracks.len()]) {
-            None => self.draw(0..n, 0..n),
+            None => self.draw(0..w, 0..h),
             Some(dirty) => {
                 for (x0, x1, y0, y1) in dirty.into_iter().flatten() {
-                    let xs = heatmap::covering(x0, x1, mw, n);
+                    let xs = heatmap::covering(x0, x1, mw, w);
                     // Pixel rows run top-down, cell rows bottom-up.
-                    let q = heatmap::covering(y0, y1, mh, n);
-                    self.draw(xs, n - q.end..n - q.start);
+                    let q = heatmap::covering(y0, y1, mh, h);
+                    self.draw(xs, h - q.end..h - q.start);
                 }
             }
         }
@@ -211,24 +214,25 @@ impl<'a> FadingMap<'a> {
     fn draw(&mut self, xs: Range<usize>, ys: Range<usize>) {
         let (mw, mh) = (self.run.world.width, self.run.world.height);
         let Raster {
-            n,
+            w,
+            h,
             scale,
             levels,
             mask,
             masked,
         } = self.raster;
-        if n == 0 {
+        if w == 0 || h == 0 {
             return;
         }
         let logp = &self.logp;
-        let rows = self.pixels[ys.start * n..ys.end * n].par_chunks_mut(n);
+        let rows = self.pixels[ys.start * w..ys.end * w].par_chunks_mut(w);
         rows.zip(ys).for_each(|(row, py)| {
-            let cells_y = heatmap::span(n - 1 - py, n, mh);
+            let cells_y = heatmap::span(h - 1 - py, h, mh);
             for px in xs.clone() {
-                row[px] = if mask[py * n + px] {
+                row[px] = if mask[py * w + px] {
                     masked
                 } else {
-                    let cells_x = heatmap::span(px, n, mw);
+                    let cells_x = heatmap::span(px, w, mw);
                     let v = heatmap::max_in(logp, mw, cells_x, cells_y.clone());
                     level(scale.t(v), levels) as u8
                 };
@@ -257,14 +261,16 @@ mod tests {
             write_synthetic_run(dir.path(), &o).unwrap();
             let run = load::load_run(dir.path()).unwrap();
             let logp = &run.priors[0].logp;
-            let n = 470;
-            let mask: Vec<bool> = (0..n * n).map(|i| i % 97 == 0).collect();
+            // The map's aspect on a 470 px side.
+            let (w, h) = (470, 470 * height / width);
+            let mask: Vec<bool> = (0..w * h).map(|i| i % 97 == 0).collect();
             let scale = Scale::Log {
                 max: heatmap::finite_max(logp),
                 span: 30.0,
             };
             let raster = || Raster {
-                n,
+                w,
+                h,
                 scale,
                 levels: 200,
                 mask: &mask,

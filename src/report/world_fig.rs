@@ -8,10 +8,16 @@ use super::load::{Target, World};
 use super::mapchart::{self, MapChart, Mark};
 use super::palette;
 
-/// Size of the world figure (px).
+/// Size of the world figure of a square (or tall) world (px).
 pub const SIZE: (u32, u32) = (860, 700);
 /// Width of the legend column (px).
 pub const LEGEND_W: u32 = 200;
+
+/// Size of the world figure of `world` (px): [`SIZE`], less the blank rows a wide map leaves.
+pub fn size(world: &World) -> (u32, u32) {
+    let h = mapchart::fitted_height(world, (SIZE.0 - LEGEND_W, SIZE.1), 300);
+    (SIZE.0, h)
+}
 
 /// Draws the world figure on any plotters backend.
 pub fn draw<DB: DrawingBackend>(
