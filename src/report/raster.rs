@@ -286,9 +286,14 @@ mod tests {
             .unwrap();
         let mut buf = vec![0; dec.output_buffer_size().unwrap()];
         dec.next_frame(&mut buf).unwrap();
-        let px = |x: usize, y: usize| &buf[(y * 20 + x) * 3..][..3];
+        // At PNG_SCALE px a unit: (x, y) in units is the pixel (k x, k y) and the k - 1 after.
+        let k = PNG_SCALE as usize;
+        let px = |x: usize, y: usize| &buf[(y * 20 * k + x) * 3..][..3];
         assert_eq!(px(0, 0), [255, 255, 255]);
-        assert_eq!(px(6, 3), [255, 0, 0]);
-        assert_eq!(px(12, 3), [0, 0, 0], "the vector layer is on top");
+        for (x, y) in [(6 * k, 3 * k), (5 * k, 2 * k), (10 * k - 1, 6 * k - 1)] {
+            assert_eq!(px(x, y), [255, 0, 0], "({x}, {y}) in the layer");
+        }
+        assert_eq!(px(5 * k - 1, 2 * k), [255, 255, 255], "left of the layer");
+        assert_eq!(px(12 * k, 3 * k), [0, 0, 0], "the vector layer is on top");
     }
 }
