@@ -1,5 +1,5 @@
 //! Writing a run's files atomically: `summary.json`, `steps.csv`, `tracks.csv`, `world.json` and
-//! `priors/<method>.f32`. Every file goes to a temporary name in the same directory first and is
+//! `priors/<method>.f32` (on maps up to [`PRIOR_CELLS`] cells, or when asked). Every file goes to a temporary name in the same directory first and is
 //! renamed into place, so a crash never leaves a half-written file.
 
 use crate::prepared::PreparedWorld;
@@ -327,6 +327,16 @@ pub fn write_run_dir(
     };
     write_atomic(&dir.join("world.json"), &json_bytes(&world))?;
     Ok(())
+}
+
+/// Maps up to this many cells have their run's initial map written (`priors/<prior>.f32`, 4
+/// bytes a cell: 16 MB at most); a larger one's (swarm64's would be 400 MB) only when asked
+/// (`run --all-priors`). The report computes a missing one again from the run's scenario.
+pub const PRIOR_CELLS: u64 = 4_000_000;
+
+/// Whether a run on a `width` x `height` map writes its initial map by default.
+pub fn writes_prior(width: u32, height: u32) -> bool {
+    u64::from(width) * u64::from(height) <= PRIOR_CELLS
 }
 
 /// Write a method's initial log-probability map as raw little-endian f32 (`y * width + x`).

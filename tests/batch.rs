@@ -938,3 +938,49 @@ fn a_batch_over_an_explicit_world_says_it_is_one_world() {
             .is_none()
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_on_a_batch_says_how_to_finish_it() {
+    use std::process::Stdio;
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("b");
+    let mut child = Command::new(BIN)
+        .args([
+            "batch",
+            "paper",
+            "--runs",
+            "200",
+            "--jobs",
+            "1",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .args(SMALL)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once a run is saved (or the batch has ended, which the status below catches).
+    let rows = t.path().join(".b.partial/runs.partial.csv");
+    while std::fs::read(&rows).map_or(true, |b| b.is_empty()) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    // SAFETY: signals the child this test started.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(o.status.signal(), Some(libc::SIGINT), "{o:?}");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("interrupted: the finished runs are kept in"),
+        "{e}"
+    );
+    assert!(e.contains(" --resume` finishes the batch"), "{e}");
+    assert!(!e.contains("--force"), "{e}");
+}

@@ -782,3 +782,85 @@ fn a_run_writes_only_its_own_prior_unless_asked() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(own.join("figures/prior.png").exists());
 }
+
+#[test]
+fn a_negative_seed_or_a_misspelt_method_says_what_was_meant() {
+    for args in [
+        &["run", "small", "--seed", "-1"][..],
+        &["batch", "small", "--seed", "-1"][..],
+        &["bench", "--seeds", "-1"][..],
+    ] {
+        let o = bin(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("a seed is") || e.contains("is not a seed"),
+            "{args:?}: {e}"
+        );
+        assert!(!e.contains("'-- -1'"), "{args:?}: {e}");
+    }
+    for (args, want) in [
+        (
+            &["run", "small", "--method", "tmp"][..],
+            "did you mean \"tpm\"?",
+        ),
+        (
+            &["run", "small", "--method", "mtpm+tuor"][..],
+            "did you mean \"tour\"?",
+        ),
+        (
+            &["batch", "small", "--methods", "mtmp,tpm"][..],
+            "did you mean \"mtpm\"?",
+        ),
+        (
+            &["run", "small", "--planner", "lawnmover"][..],
+            "did you mean \"lawnmower\"?",
+        ),
+    ] {
+        let o = bin(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_large_map_writes_no_prior_unless_asked_and_the_report_computes_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 2001 x 2000 cells: above the 4 M cells whose map is written by default.
+    let big = tmp.path().join("big");
+    let o = bin(&[
+        "run",
+        "small",
+        "--set",
+        "map.width=2001",
+        "--set",
+        "map.height=2000",
+        "--set",
+        "max_steps=3",
+        "--no-report",
+        "--out",
+        big.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!big.join("priors").exists());
+    // The summary's decision shares include the planned share.
+    assert!(String::from_utf8_lossy(&o.stdout).contains("/ planned "));
+    // A run's report computes a missing prior again: the figure is the one of the map written.
+    let own = tmp.path().join("own");
+    let o = bin(&["run", "small", "--out", own.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let bare = tmp.path().join("bare");
+    std::fs::create_dir(&bare).unwrap();
+    for f in ["summary.json", "steps.csv", "tracks.csv", "world.json"] {
+        std::fs::copy(own.join(f), bare.join(f)).unwrap();
+    }
+    let o = bin(&["report", bare.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in ["prior.png", "prior_log.svg", "replay.gif"] {
+        assert_eq!(
+            std::fs::read(own.join("figures").join(f)).unwrap(),
+            std::fs::read(bare.join("figures").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}

@@ -45,7 +45,7 @@ pub struct BatchArgs {
     /// --runs worlds each: world i is world i mod runs of seed number i / runs, its seed derived
     /// from (that seed, i mod runs) alone, so each seed's worlds are those of a batch of it
     /// alone (default: the scenario's seed).
-    #[arg(long, value_name = "SEED[,SEED...]")]
+    #[arg(long, value_name = "SEED[,SEED...]", allow_hyphen_values = true)]
     pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
@@ -100,7 +100,7 @@ pub struct SweepArgs {
     pub planner: Option<String>,
     /// Base seed, or several comma separated, pooled as `batch --seed` pools them (default: the
     /// scenario's); every combination flies the same worlds.
-    #[arg(long, value_name = "SEED[,SEED...]")]
+    #[arg(long, value_name = "SEED[,SEED...]", allow_hyphen_values = true)]
     pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
@@ -263,6 +263,7 @@ pub(super) fn methods(
 ) -> Result<Vec<Method>, Failure> {
     let mut out: Vec<Method> = Vec::new();
     for n in names {
+        super::names::check_method("--methods", n)?;
         let m = Method::parse(n, planner).map_err(|e| Failure::Input(format!("--methods: {e}")))?;
         check_runnable(&m, "--methods")?;
         if !out.iter().any(|x| x.name() == m.name()) {
@@ -374,6 +375,7 @@ pub(super) fn base_seeds(flag: &str, text: &str) -> Result<Vec<u64>, Failure> {
 fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     let mut overrides = Override::sets(&a.sets)?;
     if let Some(p) = &a.planner {
+        super::names::check_planner("--planner", p)?;
         overrides.push(Override::flag("--planner", "planner", p));
     }
     let scenario = load(&a.scenario, &overrides)?;
@@ -576,6 +578,16 @@ pub fn paper() -> Result<(), Failure> {
         unsharded: true,
     };
     let (spec, manifest) = spec(&a)?;
+    // The bare command takes no --out: say what it can do instead.
+    let out = Path::new("results/paper");
+    if swarmsearch::output::OutDir::of(out) == swarmsearch::output::OutDir::Foreign {
+        return Err(Failure::Input(format!(
+            "{}: holds files swarmsearch did not write, so the paper's comparison does not \
+             replace them; move them away, or write the comparison elsewhere with `swarmsearch \
+             batch paper --methods mtpm,tpm --out DIR`",
+            out.display()
+        )));
+    }
     println!(
         "swarmsearch: the paper's comparison (scenarios/paper.ron, {runs} worlds, mtpm vs tpm)"
     );

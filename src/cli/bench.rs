@@ -17,7 +17,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = bench::RUNS_PER_SEED)]
     pub runs: u32,
     /// Base seeds, comma separated (default: the suite's reporting seeds, 101,202,303,404,505).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = seed_arg)]
     pub seeds: Vec<u64>,
     /// Scenarios of the suite to run, comma separated (default: all), e.g. pd50,short.
     #[arg(long, value_delimiter = ',')]
@@ -48,6 +48,13 @@ pub struct BenchArgs {
     /// Do not draw the suite's figures and report.html.
     #[arg(long)]
     pub no_report: bool,
+}
+
+/// A seed of `--seeds`, with the message of `run --seed`.
+fn seed_arg(text: &str) -> Result<u64, String> {
+    super::names::seed("--seeds", text).map_err(|e| match e {
+        Failure::Input(m) | Failure::Internal(m) => m,
+    })
 }
 
 /// `bench`.

@@ -3,6 +3,7 @@
 mod batch;
 mod bench;
 mod interrupt;
+mod names;
 mod progress;
 mod run;
 

@@ -28,9 +28,9 @@ pub struct RunArgs {
     /// scenario's).
     #[arg(long)]
     planner: Option<String>,
-    /// World seed (default: the scenario's).
-    #[arg(long)]
-    seed: Option<u64>,
+    /// World seed, a whole number from 0 to 2^64 - 1 (default: the scenario's).
+    #[arg(long, allow_hyphen_values = true)]
+    seed: Option<String>,
     /// Output directory, new or empty (default: results/<scenario>-<method>-<seed>/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -41,7 +41,9 @@ pub struct RunArgs {
     #[arg(long)]
     force: bool,
     /// Also write every other method's initial map of this world to priors/, for the
-    /// report's side-by-side figure (each is computed, and 4 bytes a cell on disk).
+    /// report's side-by-side figure (each is computed, and 4 bytes a cell on disk). The run's
+    /// own is written without it on maps up to 4 M cells; above (swarm64: 400 MB), only with
+    /// it, and the report computes it again.
     #[arg(long)]
     all_priors: bool,
     /// Do not draw the figures and report.html.
@@ -117,12 +119,23 @@ impl StepProgress {
 
 /// Run one mission and write its directory.
 pub fn run(a: RunArgs) -> Result<(), Failure> {
+    if let Some(m) = &a.method {
+        super::names::check_method("--method", m)?;
+    }
+    if let Some(p) = &a.planner {
+        super::names::check_planner("--planner", p)?;
+    }
+    let seed = a
+        .seed
+        .as_deref()
+        .map(|s| super::names::seed("--seed", s))
+        .transpose()?;
     let mut overrides = Override::sets(&a.sets)?;
     overrides.extend(
         Override::method_flags(a.method.as_deref(), a.planner.as_deref())
             .map_err(Failure::Input)?,
     );
-    if let Some(s) = a.seed {
+    if let Some(s) = seed {
         overrides.push(Override::flag("--seed", "seed", &s.to_string()));
     }
     let scenario = load(&a.scenario, &overrides)?;
@@ -141,9 +154,10 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::Input(format!("{}: {e}", a.scenario.display())))?;
     // The run's own initial map, held so that the mission copies it rather than taking it
     // (4 bytes a cell, copied in about a millisecond on the paper's map), and is not computed
-    // again to be written; on maps above 4 M cells it is recomputed instead, to keep one copy.
-    let cells = u64::from(scenario.map.width) * u64::from(scenario.map.height);
-    let held = (cells <= 4_000_000).then(|| prepared.prior(method.prior()));
+    // again to be written; on maps above 4 M cells it is not written unless asked
+    // (--all-priors: then recomputed, to keep one copy in memory).
+    let held = swarmsearch::output::writes_prior(scenario.map.width, scenario.map.height)
+        .then(|| prepared.prior(method.prior()));
     // Written beside the destination and moved into place whole, from the mission's start on
     // (the prior below).
     let stage = staging(&dir);
@@ -168,11 +182,13 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         write_run_dir(&stage, &prepared, &out)?;
         match own_written {
             Some(written) => written?,
-            None => write_prior(
+            // Above 4 M cells, only when asked (the report computes it again).
+            None if a.all_priors => write_prior(
                 &stage,
                 method.prior().name(),
                 &prepared.prior(method.prior()),
             )?,
+            None => {}
         }
         drop(held);
         if a.all_priors {
@@ -191,7 +207,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     let s = &out.summary;
     println!(
         "{} {} seed {}: k = {}{}, captured {}/{}, coverage {:.1}%, r_TPM {:.1}%, landed {}/{}, lost {}, \
-         min obstacle distance {:.2}, incursions {}, decisions APF {:.0}% / roulette {:.0}% / fallback {:.1}%, {:.0} ms",
+         min obstacle distance {:.2}, incursions {}, decisions APF {:.0}% / roulette {:.0}% / planned {:.0}% / fallback {:.1}%, {:.0} ms",
         scenario.name,
         s.method,
         s.seed,
@@ -208,6 +224,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         s.incursions,
         100.0 * s.apf_share,
         100.0 * s.roulette_share,
+        100.0 * s.planned_share,
         100.0 * s.fallback_share,
         s.wall_ms
     );

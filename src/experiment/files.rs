@@ -585,11 +585,11 @@ impl super::batch::Sink for PartialBatch {
                 // The method's own prior, under the prior's name (the report puts the example
                 // runs' maps side by side; methods sharing a prior share its file name).
                 let method = self.methods.iter().find(|m| m.name() == r.row.method);
-                let prior = r
-                    .prior
-                    .clone()
-                    .or_else(|| method.map(|m| prepared.prior(m.prior())));
-                if let (Some(prior), Some(m)) = (prior, method) {
+                let prior = r.prior.clone();
+                // Above 4 M cells not at all (the report computes it again).
+                let small =
+                    crate::output::writes_prior(prepared.world.width, prepared.world.height);
+                if let (true, Some(prior), Some(m)) = (small, prior, method) {
                     write_prior(&ex, m.prior().name(), &prior)?;
                 }
             }

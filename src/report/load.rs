@@ -269,7 +269,9 @@ fn load_run_with(dir: &Path, summary: Value) -> Result<RunData, ReportError> {
         .filter(|f| !dir.join(f).is_file())
         .collect();
     let prior_files = list_priors(&dir.join("priors"));
-    if prior_files.is_empty() {
+    // A run on a map above 4 M cells writes no prior unless asked: it is computed again from
+    // the scenario its summary holds (a summary without one cannot have it computed).
+    if prior_files.is_empty() && summary.get("scenario").is_none_or(Value::is_null) {
         absent.push("priors/<method>.f32");
     }
     if !absent.is_empty() {
@@ -323,6 +325,9 @@ fn load_run_with(dir: &Path, summary: Value) -> Result<RunData, ReportError> {
         .filter(|p| !p.is_empty())
         .unwrap_or(&method)
         .to_string();
+    if priors.is_empty() {
+        priors.push(computed_prior(dir, &summary, &prior)?);
+    }
     Ok(RunData {
         dir: dir.to_path_buf(),
         summary,
@@ -440,6 +445,34 @@ pub fn per_world(
         .filter(|r| r.method == method)
         .map(|r| (r.world, f(r)))
         .collect()
+}
+
+/// The initial map of prior `name` on the world of the run whose summary is `summary`,
+/// computed from the scenario it was run with (its `seed` the world's): what the run would
+/// have written to `priors/`.
+fn computed_prior(dir: &Path, summary: &Value, name: &str) -> Result<Prior, ReportError> {
+    let file = dir.join("summary.json");
+    let scenario: crate::scenario::Scenario =
+        serde_json::from_value(summary.get("scenario").cloned().unwrap_or(Value::Null))
+            .map_err(|e| parse_err(&file, None, format!("\"scenario\": {e}")))?;
+    let method = crate::methods::PRIORS
+        .iter()
+        .find(|m| m.name() == name)
+        .ok_or_else(|| parse_err(&file, None, format!("unknown prior {name:?}")))?;
+    let world = crate::world::build_world(&scenario, scenario.seed)
+        .map_err(|e| parse_err(&file, None, format!("its world cannot be built again: {e}")))?;
+    let params = crate::scenario::Params::from_scenario(&scenario);
+    let history = crate::world::sightings::prehistory(&world, &params, scenario.seed);
+    let logp = crate::maps::probability::initial_log_map_from(
+        &world,
+        &history.sightings,
+        *method,
+        &params,
+    );
+    Ok(Prior {
+        method: name.to_string(),
+        logp,
+    })
 }
 
 fn list_priors(dir: &Path) -> Vec<(String, PathBuf)> {
