@@ -37,8 +37,9 @@ pub struct BatchArgs {
     /// tpm when listed, else the last of --methods).
     #[arg(long)]
     pub baseline: Option<String>,
-    /// The planner of the methods named by their prior alone (default: the scenario's,
-    /// aco_apf unless it says otherwise).
+    /// The planner of the methods named by their prior alone: aco_apf, random, lawnmower,
+    /// greedy or tour (default: the scenario's `planner`, aco_apf unless it says otherwise;
+    /// `external`, a host app's own planner, is not flown here).
     #[arg(long)]
     pub planner: Option<String>,
     /// Base seed, or several comma separated (11,4242,31337) pooled into one paired batch of

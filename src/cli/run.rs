@@ -25,7 +25,7 @@ pub struct RunArgs {
     #[arg(long)]
     method: Option<String>,
     /// The planner: aco_apf (the paper's), random, lawnmower, greedy or tour (default: the
-    /// scenario's).
+    /// scenario's `planner`; its `external`, a host app's own planner, is not flown here).
     #[arg(long)]
     planner: Option<String>,
     /// World seed, a whole number from 0 to 2^64 - 1 (default: the scenario's).
@@ -150,8 +150,13 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         ))
     });
     super::claim_out(&dir, a.force)?;
+    let setting_up = super::progress::Spinner::new(&format!(
+        "setting up the world ({} x {} cells: its map and return field)",
+        scenario.map.width, scenario.map.height
+    ));
     let prepared = PreparedWorld::with_prior(&scenario, scenario.seed, method.prior())
         .map_err(|e| Failure::Input(format!("{}: {e}", a.scenario.display())))?;
+    setting_up.finish();
     // The run's own initial map, held so that the mission copies it rather than taking it
     // (4 bytes a cell, copied in about a millisecond on the paper's map), and is not computed
     // again to be written; on maps above 4 M cells it is not written unless asked
