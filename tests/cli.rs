@@ -604,7 +604,7 @@ fn an_error_names_the_flag_the_user_typed() {
     let o = bin(&["run", "small", "--method", "tmp"]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    assert!(e.contains("(from --method tmp)"), "{e}");
+    assert!(e.starts_with("error: --method tmp: "), "{e}");
     assert!(!e.contains("--set"), "the user typed no --set: {e}");
 }
 
