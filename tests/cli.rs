@@ -864,3 +864,24 @@ fn a_large_map_writes_no_prior_unless_asked_and_the_report_computes_it() {
         );
     }
 }
+
+#[test]
+fn the_bare_command_does_not_suggest_a_flag_it_does_not_take() {
+    // results/paper holding someone's files: the error said "give --out a new or empty
+    // directory", and the bare command takes no --out.
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(tmp.path().join("results/paper")).unwrap();
+    std::fs::write(tmp.path().join("results/paper/notes.txt"), "mine").unwrap();
+    let o = bin_in(tmp.path(), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("swarmsearch did not write") && e.contains("batch paper"),
+        "{e}"
+    );
+    assert!(!e.contains("give --out"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(tmp.path().join("results/paper/notes.txt")).unwrap(),
+        "mine"
+    );
+}
