@@ -13,7 +13,7 @@ use swarmsearch::experiment::files::{
     Manifest, PartialBatch, ResumeError, check_finished, partial_dir, remove_partial_files,
 };
 use swarmsearch::experiment::sweep::{Vary, run_sweep, sweep_csv};
-use swarmsearch::experiment::{BatchSpec, Progress, RunRow, Shard};
+use swarmsearch::experiment::{BatchError, BatchSpec, Progress, RunRow, Shard};
 use swarmsearch::methods::Method;
 use swarmsearch::scenario::Override;
 
@@ -37,15 +37,16 @@ pub struct BatchArgs {
     /// tpm when listed, else the last of --methods).
     #[arg(long)]
     pub baseline: Option<String>,
-    /// The planner of the methods named by their prior alone (default: the scenario's,
-    /// aco_apf unless it says otherwise).
+    /// The planner of the methods named by their prior alone: aco_apf, random, lawnmower,
+    /// greedy or tour (default: the scenario's `planner`, aco_apf unless it says otherwise;
+    /// `external`, a host app's own planner, is not flown here).
     #[arg(long)]
     pub planner: Option<String>,
     /// Base seed, or several comma separated (11,4242,31337) pooled into one paired batch of
     /// --runs worlds each: world i is world i mod runs of seed number i / runs, its seed derived
     /// from (that seed, i mod runs) alone, so each seed's worlds are those of a batch of it
     /// alone (default: the scenario's seed).
-    #[arg(long, value_name = "SEED[,SEED...]")]
+    #[arg(long, value_name = "SEED[,SEED...]", allow_hyphen_values = true)]
     pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
@@ -100,7 +101,7 @@ pub struct SweepArgs {
     pub planner: Option<String>,
     /// Base seed, or several comma separated, pooled as `batch --seed` pools them (default: the
     /// scenario's); every combination flies the same worlds.
-    #[arg(long, value_name = "SEED[,SEED...]")]
+    #[arg(long, value_name = "SEED[,SEED...]", allow_hyphen_values = true)]
     pub seed: Option<String>,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
@@ -263,6 +264,7 @@ pub(super) fn methods(
 ) -> Result<Vec<Method>, Failure> {
     let mut out: Vec<Method> = Vec::new();
     for n in names {
+        super::names::check_method("--methods", n)?;
         let m = Method::parse(n, planner).map_err(|e| Failure::Input(format!("--methods: {e}")))?;
         check_runnable(&m, "--methods")?;
         if !out.iter().any(|x| x.name() == m.name()) {
@@ -374,6 +376,7 @@ pub(super) fn base_seeds(flag: &str, text: &str) -> Result<Vec<u64>, Failure> {
 fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     let mut overrides = Override::sets(&a.sets)?;
     if let Some(p) = &a.planner {
+        super::names::check_planner("--planner", p)?;
         overrides.push(Override::flag("--planner", "planner", p));
     }
     let scenario = load(&a.scenario, &overrides)?;
@@ -428,6 +431,32 @@ fn spec(a: &BatchArgs) -> Result<(BatchSpec, Manifest), Failure> {
     Ok((spec, manifest))
 }
 
+/// Run the batch into its staging directory `partial`, the bar showing its progress. A failure
+/// another try would repeat (a world the generator cannot make, no worker threads) removes the
+/// staging directory, so that a failed batch leaves nothing behind; one writing a run's files
+/// (a full disk) keeps it, its finished runs to be finished as `again` says.
+pub(super) fn run_staged(
+    spec: &BatchSpec,
+    bar: &Bar,
+    partial: PartialBatch,
+    what: &str,
+    again: &str,
+) -> Result<(PartialBatch, Vec<swarmsearch::experiment::batch::RunResult>), Failure> {
+    let result = run_batch_with(spec, bar, &|w, m| partial.is_done(w, m), &partial);
+    bar.finish();
+    match result {
+        Ok(results) => Ok((partial, results)),
+        Err(e @ BatchError::Output(_)) => Err(Failure::Input(format!(
+            "{what}: {e}; the finished runs are kept in {}: {again}",
+            partial.stage().display()
+        ))),
+        Err(e) => {
+            partial.discard();
+            Err(Failure::Input(format!("{what}: {e}")))
+        }
+    }
+}
+
 fn default_out(a: &BatchArgs, name: &str, suffix: &str) -> PathBuf {
     a.out
         .clone()
@@ -441,7 +470,7 @@ pub fn batch(a: BatchArgs) -> Result<(), Failure> {
     if let (None, Some(s)) = (&a.out, spec.shard) {
         dir = PathBuf::from(format!("{}-shard{}of{}", dir.display(), s.index, s.count));
     }
-    run_and_write(&spec, &manifest, &dir, a.force, a.resume)?;
+    run_and_write(&spec, &manifest, &dir, a.force, a.resume, true)?;
     if !a.no_report {
         super::report(&dir)?;
     }
@@ -454,6 +483,7 @@ fn run_and_write(
     dir: &Path,
     force: bool,
     resume: bool,
+    interruptible: bool,
 ) -> Result<(), Failure> {
     let resume_err = |e: ResumeError| Failure::Input(e.to_string());
     let at = swarmsearch::output::OutDir::of(dir);
@@ -500,9 +530,18 @@ fn run_and_write(
         total.saturating_sub(partial.done.len()) as u64,
         &manifest.methods,
     );
-    let results = run_batch_with(spec, &bar, &|w, m| partial.is_done(w, m), &partial)
-        .map_err(|e| Failure::Input(format!("{}: {e}", manifest.scenario.name)))?;
-    bar.finish();
+    if interruptible {
+        super::interrupt::hint_on_interrupt(format!(
+            "the finished runs are kept in {}; `{}` finishes the batch",
+            stage.display(),
+            super::interrupt::resume_command()
+        ));
+    }
+    let again = format!(
+        "`{}` finishes the batch",
+        super::interrupt::resume_command()
+    );
+    let (partial, results) = run_staged(spec, &bar, partial, &manifest.scenario.name, &again)?;
     let ran = results.len();
     let summary = partial.finish(dir, results, manifest, force)?;
     print!("{}", table(&summary));
@@ -540,10 +579,27 @@ pub fn paper() -> Result<(), Failure> {
         unsharded: true,
     };
     let (spec, manifest) = spec(&a)?;
+    // The bare command takes no --out: say what it can do instead.
+    let out = Path::new("results/paper");
+    if swarmsearch::output::OutDir::of(out) == swarmsearch::output::OutDir::Foreign {
+        return Err(Failure::Input(format!(
+            "{}: holds files swarmsearch did not write, so the paper's comparison does not \
+             replace them; move them away, or write the comparison elsewhere with `swarmsearch \
+             batch paper --methods mtpm,tpm --out DIR`",
+            out.display()
+        )));
+    }
     println!(
         "swarmsearch: the paper's comparison (scenarios/paper.ron, {runs} worlds, mtpm vs tpm)"
     );
-    run_and_write(&spec, &manifest, Path::new("results/paper"), true, false)?;
+    run_and_write(
+        &spec,
+        &manifest,
+        Path::new("results/paper"),
+        true,
+        false,
+        false,
+    )?;
     super::report(Path::new("results/paper"))
 }
 

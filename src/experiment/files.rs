@@ -136,6 +136,8 @@ pub fn write_rows(
     );
     summary.shard = manifest.shard;
     summary.batch_runs = manifest.runs;
+    summary.explicit_world =
+        super::variation::explicit_world(&manifest.scenario, rows, &manifest.methods);
     let summary = summary.with_paper(&manifest.scenario);
     let mut value = serde_json::to_value(&summary).expect("plain data");
     value["scenario"] = serde_json::to_value(&manifest.scenario).expect("plain data");
@@ -511,6 +513,19 @@ impl PartialBatch {
         Ok(summary)
     }
 
+    /// Remove the staging directory: for a batch that failed in a way another try would
+    /// repeat (a world the generator cannot make), whose runs no `--resume` could finish.
+    pub fn discard(self) {
+        drop(self.rows);
+        drop(self.times);
+        let _ = std::fs::remove_dir_all(&self.stage);
+    }
+
+    /// The staging directory (`.NAME.partial` beside the batch's).
+    pub fn stage(&self) -> &Path {
+        &self.stage
+    }
+
     fn steps_file(&self, world: u32, method: &str) -> PathBuf {
         self.stage
             .join(STEPS)
@@ -570,11 +585,11 @@ impl super::batch::Sink for PartialBatch {
                 // The method's own prior, under the prior's name (the report puts the example
                 // runs' maps side by side; methods sharing a prior share its file name).
                 let method = self.methods.iter().find(|m| m.name() == r.row.method);
-                let prior = r
-                    .prior
-                    .clone()
-                    .or_else(|| method.map(|m| prepared.prior(m.prior())));
-                if let (Some(prior), Some(m)) = (prior, method) {
+                let prior = r.prior.clone();
+                // Above 4 M cells not at all (the report computes it again).
+                let small =
+                    crate::output::writes_prior(prepared.world.width, prepared.world.height);
+                if let (true, Some(prior), Some(m)) = (small, prior, method) {
                     write_prior(&ex, m.prior().name(), &prior)?;
                 }
             }

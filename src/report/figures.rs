@@ -124,15 +124,27 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
         .zip(&names)
         .enumerate()
         .map(|(i, (r, n))| Curve {
-            name: n.to_uppercase(),
+            name: n.clone(),
             color: palette::category(i),
             run: r,
         })
         .collect();
-    let mut jobs = map_jobs(&runs, dir);
-    jobs.extend(curve_jobs(&curves, dir));
+    // A batch that kept no example run (a suite batch) has only the figures of all its
+    // worlds, numbered from 1.
+    let mut jobs = if runs.is_empty() {
+        Vec::new()
+    } else {
+        let mut jobs = map_jobs(&runs, dir);
+        jobs.extend(curve_jobs(&curves, dir));
+        jobs
+    };
     if let Input::Batch(b) = input {
-        jobs.extend(batch_jobs(b, dir));
+        // Figures 1 to 6 are the example's (2a and 2b one number).
+        let first = if runs.is_empty() { 1 } else { 7 };
+        jobs.extend(batch_jobs(b, dir, first));
+    }
+    if runs.is_empty() {
+        return jobs.into_par_iter().map(|job| job()).collect();
     }
     // The replay takes longest, so it starts at once while the other figures share the rest.
     let number = jobs.len();
@@ -142,6 +154,19 @@ pub fn render_all(input: &Input, dir: &Path) -> Result<Vec<Figure>, ReportError>
     );
     figs.push(replay);
     figs.into_iter().collect()
+}
+
+/// Draws a figure once, as SVG, `draw` given the drawing area of an SVG of `size` px; its SVG
+/// and PNG files under `dir` as `name.svg` and `name.png`.
+pub(crate) fn vector_figure(
+    dir: &Path,
+    name: &str,
+    caption: String,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<Figure, ReportError> {
+    let svg = draw_svg!(name, size, draw);
+    vector(dir, name, caption, size, svg)
 }
 
 /// Figures 1-3: the world, the priors (linear and log) and the UAV paths.
@@ -155,13 +180,10 @@ fn map_jobs<'a>(runs: &'a [&'a RunData], dir: &'a Path) -> Vec<Job<'a>> {
     }
     let world: Job<'a> = Box::new(move || {
         let title = "World: obstacles, target orbits, airports";
-        let svg = draw_svg!("world", world_fig::SIZE, |r| world_fig::draw(
-            r,
-            &first.world,
-            title
-        ));
+        let size = world_fig::size(&first.world);
+        let svg = draw_svg!("world", size, |r| world_fig::draw(r, &first.world, title));
         let cap = "Figure 1. The world: obstacles (their union, grey), target orbits with the direction of motion, airports (paper Fig. 2).";
-        vector(dir, "world", cap.into(), world_fig::SIZE, svg)
+        vector(dir, "world", cap.into(), size, svg)
     });
     let mut jobs = vec![world];
     for (name, log) in [("prior", false), ("prior_log", true)] {
@@ -176,13 +198,13 @@ fn map_jobs<'a>(runs: &'a [&'a RunData], dir: &'a Path) -> Vec<Job<'a>> {
                 "Figure 2{}. Initial probability map of each method on one colour scale, {scale} (paper Fig. 3).",
                 if log { "b" } else { "a" }
             );
-            let size = prior_fig::size(priors.len());
+            let size = prior_fig::size(priors.len(), &first.world);
             layered(dir, name, cap, size, prior_fig::render(&priors, &first.world, log))
         }));
     }
     jobs.push(Box::new(move || {
         let cap = "Figure 3. UAV paths, captures (x) and landings (squares) over the world; light blue: cells within R_uav of a flying UAV (paper Fig. 4).";
-        let size = paths_fig::size(runs.len());
+        let size = paths_fig::size(runs.len(), &runs[0].world);
         layered(dir, "paths", cap.into(), size, paths_fig::render(runs))
     }));
     jobs
@@ -211,12 +233,12 @@ fn curve_jobs<'a>(cs: &'a [Curve<'a>], dir: &'a Path) -> Vec<Job<'a>> {
     ]
 }
 
-/// Figures 7 on of a batch, numbered in order: per-world results and paired differences (for
+/// Figures `first` on of a batch (7, after the example's), numbered in order: per-world results and paired differences (for
 /// at most [`methods_fig::FEW_METHODS`] methods: with more they are unreadable), the methods'
 /// means with CIs, and captures over time (when `runs.csv` has every run's capture steps).
-fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path) -> Vec<Job<'a>> {
+fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path, first: usize) -> Vec<Job<'a>> {
     let mut jobs: Vec<Job<'a>> = Vec::new();
-    let mut number = 7;
+    let mut number = first;
     let few = b.methods.len() <= methods_fig::FEW_METHODS;
     if few {
         jobs.push(Box::new(move || {
@@ -233,7 +255,7 @@ fn batch_jobs<'a>(b: &'a BatchData, dir: &'a Path) -> Vec<Job<'a>> {
             ));
             let cap = format!(
                 "Figure {number}. Paired differences per world (method minus {}), with the mean difference and its 95% CI.",
-                b.baseline.to_uppercase()
+                b.baseline
             );
             vector(dir, "differences", cap, batch_fig::SIZE, svg)
         }));
@@ -301,7 +323,7 @@ fn replay_figure(input: &Input, dir: &Path, number: usize) -> Result<Figure, Rep
         replay::render(replay_run, prior).map_err(|e| ReportError::render("replay", e))?;
     let cap = format!(
         "Figure {number}. Replay of the {} mission: the probability map (ln P) fading under search, UAVs (dots, coloured as in Figure 3), targets (squares: white while free, vermillion once captured), obstacles grey; Play animates, the slider picks a frame.",
-        replay_run.method.to_uppercase()
+        replay_run.method
     );
     Ok(Figure {
         name: "replay".into(),

@@ -8,7 +8,7 @@ use super::figures::{Embed, Figure};
 use super::load::{BatchData, Input, RunData};
 use super::output::b64;
 
-const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1280px;color:#222;padding:0 1em}\
+pub(super) const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em auto;max-width:1280px;color:#222;padding:0 1em}\
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 7px;text-align:right}\
 th{background:#eee}td:first-child,th:first-child{text-align:left}figure{margin:2em 0}\
 figure svg,figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.95em;color:#333}\
@@ -105,7 +105,7 @@ fn run_table(h: &mut String, r: &RunData) {
     }
     h.push_str("</tr>\n");
     let rows: Vec<(&str, String, String)> = vec![
-        ("method", num(g("method"), 0), r.method.to_uppercase()),
+        ("method", num(g("method"), 0), r.method.clone()),
         ("steps k", num(g("steps"), 0), num(pg("steps"), 0)),
         ("timed out", num(g("timed_out"), 0), String::new()),
         (
@@ -167,7 +167,7 @@ fn run_table(h: &mut String, r: &RunData) {
 }
 
 /// Batch metrics in display order: key, label, shown as a percentage, decimals.
-const BATCH_METRICS: [(&str, &str, bool, usize); 8] = [
+const BATCH_METRICS: [(&str, &str, bool, usize); 10] = [
     ("captured", "targets captured", false, 2),
     ("coverage", "coverage r_cov", true, 1),
     ("tpm_search_rate", "TPM search rate r_TPM", true, 1),
@@ -181,6 +181,13 @@ const BATCH_METRICS: [(&str, &str, bool, usize); 8] = [
     ("incursions", "incursions inside R_safe", false, 2),
     ("landed", "UAVs landed", false, 2),
     ("lost", "UAVs lost", false, 2),
+    (
+        "separation_violations",
+        "separation violations (steps)",
+        false,
+        2,
+    ),
+    ("last_capture_step", "step k of the last capture", false, 0),
 ];
 
 /// Display label, percentage flag and decimals of a batch metric.
@@ -297,13 +304,20 @@ counts at least 0, captured at most the targets); <em>n</em> where there are too
             let (what, seeds) = seeds_note(s);
             format!("{what} {seeds}")
         },
-        escape(&b.baseline.to_uppercase()),
+        escape(&b.baseline),
         if paper {
             "; the paper's Monte Carlo means (section 5) beside them"
         } else {
             ""
         }
     );
+    if let Some(note) = s.pointer("/explicit_world/note").and_then(Value::as_str) {
+        let _ = writeln!(
+            h,
+            "<p id=\"explicit-world\"><strong>One world, many runs:</strong> {}</p>",
+            escape(note)
+        );
+    }
     let pcol = |label: &str| {
         if paper {
             format!("<th class=\"paper\">{label}</th>")
@@ -335,7 +349,7 @@ counts at least 0, captured at most the targets); <em>n</em> where there are too
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td>{}</td>{}<td>{}</td>{}<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(&m.to_uppercase()),
+            escape(m),
             cell("captured"),
             pcell(pc.map_or("–".into(), |v| format!("{v:.2}"))),
             cell("coverage"),
@@ -367,8 +381,8 @@ Improvement is the relative change of the mean (n/a when the baseline's mean is 
                 h,
                 "<tr><th colspan=\"{columns}\" class=\"group\">{} vs {}</th></tr>\n<tr><th>metric</th><th>mean difference [95% CI]</th><th>improvement</th>\
 {}<th>p-value</th><th>ahead / tied / behind</th><th>test</th></tr>",
-                escape(&m.to_uppercase()),
-                escape(&b.baseline.to_uppercase()),
+                escape(m),
+                escape(&b.baseline),
                 pcol("paper"),
             );
             let Some(metrics) = metrics.as_object() else {
@@ -387,10 +401,13 @@ Improvement is the relative change of the mean (n/a when the baseline's mean is 
                 let c = &metrics[k.as_str()];
                 let (label, pct, digits) = metric_info(k);
                 let scale = if pct { 100.0 } else { 1.0 };
+                // A difference of steps to one decimal, of counts to one more than their means.
                 let (digits, unit) = if pct {
                     (2, " pp")
+                } else if digits == 0 {
+                    (1, "")
                 } else {
-                    (digits.max(1) + 1, "")
+                    (digits + 1, "")
                 };
                 let f = |v: Option<&Value>| {
                     v.and_then(Value::as_f64)
@@ -449,6 +466,15 @@ const BATCH_FIGURES: [&str; 4] = ["per_world", "differences", "methods", "captur
 
 /// Which world the example runs (Figures 1-6 and the replay) come from.
 fn example_note(h: &mut String, b: &BatchData, figs: &[Figure]) {
+    if b.examples.is_empty() {
+        let _ = writeln!(
+            h,
+            "<p>This batch kept no example run (a batch of the benchmark suite: <code>bench</code> \
+             keeps none), so there are no maps, curves or replay: the figures cover all {} worlds.</p>",
+            num(b.summary.get("runs"), 0)
+        );
+        return;
+    }
     let seed = b
         .examples
         .first()
@@ -489,7 +515,7 @@ fn rel(a: Option<f64>, b: Option<f64>) -> String {
     }
 }
 
-fn figure(h: &mut String, f: &Figure) {
+pub(super) fn figure(h: &mut String, f: &Figure) {
     let files: Vec<String> = f
         .files
         .iter()
@@ -512,8 +538,8 @@ fn figure(h: &mut String, f: &Figure) {
                 h,
                 "<div class=\"player\"><img id=\"replay-frame\" alt=\"replay\" width=\"{}\" height=\"{}\" src=\"data:image/png;base64,{first}\"><br>\
 <button id=\"replay-play\" type=\"button\">Play</button><input id=\"replay-slider\" type=\"range\" min=\"0\" max=\"{}\" value=\"0\"> <span id=\"replay-label\"></span></div>\n<script>var STEP_S={step_s};var KS={:?};var FRAMES=[",
-                super::replay::SMALL.0,
-                super::replay::SMALL.1,
+                rep.size.0,
+                rep.size.1,
                 rep.frames.len().saturating_sub(1),
                 rep.ks
             );
