@@ -236,7 +236,7 @@ fn missions(c: &mut Criterion) {
                 bch.iter_batched(
                     || mission_app(&prepared, m, recording),
                     |mut app| {
-                        while app.world().resource::<Mission>().ended.is_none() {
+                        while app.world().resource::<Mission>().ended().is_none() {
                             app.world_mut().run_schedule(SwarmStep); // as the runner steps
                         }
                         app

@@ -106,7 +106,7 @@ fn main() {
     .add_plugins(NearestSightingPlugin);
     app.finish();
     app.cleanup();
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
     }
     let m = app.world().resource::<StepMetrics>();

@@ -69,7 +69,7 @@ fn main() {
     app.add_plugins(plugin).add_systems(PostUpdate, report);
     app.finish();
     app.cleanup();
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
     }
     let m = app.world().resource::<StepMetrics>();

@@ -259,7 +259,7 @@ fn a_host_system_editing_moves_after_the_planner_is_checked() {
         app.finish();
         app.cleanup();
         let world = app.world_mut();
-        while world.resource::<Mission>().ended.is_none() {
+        while world.resource::<Mission>().ended().is_none() {
             world.run_schedule(SwarmStep);
         }
         let method: Method = prior.into();

@@ -46,13 +46,13 @@ fn same_frame(
 ) {
     for c in captured.read() {
         s.steps_with_news += 1;
-        if c.step != mission.step {
+        if c.step != mission.step() {
             s.late += 1;
         }
     }
     for l in landed.read() {
         s.steps_with_news += 1;
-        if l.step != mission.step {
+        if l.step != mission.step() {
             s.late += 1;
         }
     }
@@ -86,18 +86,18 @@ fn host_counts_match_the_recorder() {
     let scenario = small();
     let mut app = host(&scenario);
     let mut updates = 0;
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
         updates += 1;
         assert!(updates < 100_000);
     }
     // Keep updating after the end: nothing more happens, MissionEnded is not repeated.
-    let end_step = app.world().resource::<Mission>().step;
+    let end_step = app.world().resource::<Mission>().step();
     for _ in 0..5 {
         app.update();
     }
     assert_eq!(
-        app.world().resource::<Mission>().step,
+        app.world().resource::<Mission>().step(),
         end_step,
         "steps after the end"
     );
@@ -158,10 +158,10 @@ fn host_counts_match_the_recorder() {
 #[test]
 fn one_update_is_one_step() {
     let mut app = host(&small());
-    assert_eq!(app.world().resource::<Mission>().step, 0);
+    assert_eq!(app.world().resource::<Mission>().step(), 0);
     for k in 1..=25 {
         app.update();
-        assert_eq!(app.world().resource::<Mission>().step, k);
+        assert_eq!(app.world().resource::<Mission>().step(), k);
         assert_eq!(app.world().resource::<StepMetrics>().k, k);
     }
     // The simulation clock advances tau_k = 5 s per step.
@@ -188,10 +188,10 @@ fn a_step_in_two_halves_is_the_whole_step() {
     app.finish();
     app.cleanup();
     let mut halves = 0;
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.world_mut().insert_resource(StepPhase::Decide);
         app.world_mut().run_schedule(SwarmStep);
-        let k = app.world().resource::<Mission>().step;
+        let k = app.world().resource::<Mission>().step();
         let mut q = app.world_mut().query::<(&Uav, &Steering)>();
         for (u, s) in q.iter(app.world()) {
             if u.mode == UavMode::Searching {

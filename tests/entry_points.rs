@@ -148,21 +148,25 @@ fn speed_is_validated_and_zero_pauses() {
     for _ in 0..5 {
         app.update();
     }
-    assert_eq!(app.world().resource::<Mission>().step, 0, "speed 0 pauses");
+    assert_eq!(
+        app.world().resource::<Mission>().step(),
+        0,
+        "speed 0 pauses"
+    );
     // A negative speed written directly pauses too (it never runs at some default rate).
     app.world_mut().resource_mut::<SimulationControl>().speed = -1.0;
     app.update();
-    assert_eq!(app.world().resource::<Mission>().step, 0);
+    assert_eq!(app.world().resource::<Mission>().step(), 0);
     app.world_mut().resource_mut::<SimulationControl>().speed = 1.0;
     app.update();
-    assert_eq!(app.world().resource::<Mission>().step, 1);
+    assert_eq!(app.world().resource::<Mission>().step(), 1);
 }
 
 #[derive(Resource, Default)]
 struct Seen(Vec<(u32, u32)>);
 
 fn see(metrics: Res<StepMetrics>, mission: Res<Mission>, mut seen: ResMut<Seen>) {
-    seen.0.push((metrics.k, mission.step));
+    seen.0.push((metrics.k, mission.step()));
 }
 
 /// `.after(SwarmStepSystems)` and `.after(SwarmSystems::Metrics)` in the host's schedule order

@@ -1228,7 +1228,7 @@ fn step_to_end(prepared: &std::sync::Arc<PreparedWorld>) -> bevy_app::App {
     app.finish();
     app.cleanup();
     let mut n = 0;
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
         n += 1;
         assert!(n < 100_000);
@@ -1286,7 +1286,7 @@ fn small_resource_every_uav_returns_and_lands() {
         assert!(u.resource >= 0.0, "resource {}", u.resource);
         assert_close!(u.resource + u.flown, 150.0, 1e-9);
     }
-    let steps = app.world().resource::<Mission>().step;
+    let steps = app.world().resource::<Mission>().step();
     assert_eq!(steps, out.summary.steps, "library runs are deterministic");
 }
 
@@ -1307,7 +1307,7 @@ fn return_rule_fires_at_the_threshold() {
     app.cleanup();
     let mut before = uavs(&mut app);
     let mut turned = 0;
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
         let after = uavs(&mut app);
         let all_captured = {

@@ -94,10 +94,10 @@ fn check_method(prepared: &Arc<PreparedWorld>, method: Method, strict: bool) -> 
     let sample: Vec<usize> = (0..(p.width * p.height) as usize).step_by(97).collect();
     let mut steps = 0u32;
 
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
         steps += 1;
-        let k = app.world().resource::<Mission>().step;
+        let k = app.world().resource::<Mission>().step();
         assert_eq!(k, steps, "one update, one step");
 
         // Probability: ln P finite, sums never rise.
@@ -227,7 +227,7 @@ fn check_method(prepared: &Arc<PreparedWorld>, method: Method, strict: bool) -> 
         assert!(steps <= p.max_steps, "ran past max_steps");
     }
 
-    let ended = app.world().resource::<Mission>().ended.expect("ended");
+    let ended = app.world().resource::<Mission>().ended().expect("ended");
     assert!(!ended.timed_out, "mission timed out at {}", ended.step);
     let rec = app
         .world_mut()

@@ -96,7 +96,7 @@ fn backwards(mission: Res<Mission>, mut uavs: Query<(&Uav, &mut Steering)>) {
                 uav.heading.cos().round() as i32,
                 uav.heading.sin().round() as i32,
             );
-            steer.next = (!mission.step.is_multiple_of(5)).then_some(-ahead);
+            steer.next = (!mission.step().is_multiple_of(5)).then_some(-ahead);
         }
     }
 }
@@ -116,7 +116,7 @@ fn the_core_replaces_the_moves_eq_2_forbids_and_counts_them() {
     app.finish();
     app.cleanup();
     let mut last: Vec<(u32, IVec2, f64)> = Vec::new();
-    while app.world().resource::<Mission>().ended.is_none() {
+    while app.world().resource::<Mission>().ended().is_none() {
         app.update();
         let world = app.world_mut();
         let mut q = world.query::<(&UavId, &Uav, &Steering)>();

@@ -89,11 +89,11 @@ proptest! {
         let mut last_cov = 0u64;
         let mut steps = 0u32;
         let mut inside = Vec::new();
-        while app.world().resource::<Mission>().ended.is_none() {
+        while app.world().resource::<Mission>().ended().is_none() {
             app.update();
             steps += 1;
             prop_assert!(steps <= p.max_steps, "no hang: past max_steps");
-            let k = app.world().resource::<Mission>().step;
+            let k = app.world().resource::<Mission>().step();
             let prob = app.world().resource::<ProbabilityMap>();
             prop_assert!(prob.log_p().iter().all(|l| !l.is_nan() && *l < f32::INFINITY), "step {k}: log P not finite");
             prop_assert!(prob.running_total().unwrap().is_finite() && prob.running_total().unwrap() <= last_sum * (1.0 + 1e-12), "step {k}: sum P rose");
@@ -130,7 +130,7 @@ proptest! {
                 }
             }
         }
-        let ended = app.world().resource::<Mission>().ended.unwrap();
+        let ended = app.world().resource::<Mission>().ended().unwrap();
         prop_assert!(ended.step <= p.max_steps);
         // Same seed, same bytes.
         let a = run_mission(&prepared, method, Recording::default());

@@ -66,14 +66,14 @@ fn watch(
     mission: Res<Mission>,
     mut exit: MessageWriter<AppExit>,
 ) {
-    if mission.step < capture.after && mission.ended.is_none() {
+    if mission.step() < capture.after && mission.ended().is_none() {
         return;
     }
     capture.frames += 1;
     if capture.frames == SETTLE_FRAMES && !capture.requested {
         capture.requested = true;
         let path = capture.path.clone();
-        let step = mission.step;
+        let step = mission.step();
         commands.spawn(Screenshot::primary_window()).observe(
             move |shot: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| match save(
                 &shot.image,

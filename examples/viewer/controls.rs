@@ -27,7 +27,7 @@ fn keys(
     mission: Res<Mission>,
     mut exit: MessageWriter<AppExit>,
 ) {
-    let k = mission.step;
+    let k = mission.step();
     if input.just_pressed(KeyCode::Space) {
         sim::toggle_pause(&mut control);
         info!(

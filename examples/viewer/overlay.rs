@@ -148,7 +148,7 @@ fn write_panel(
         mission.method_name(),
         s.seed
     );
-    let state = if mission.ended.is_some() {
+    let state = if mission.ended().is_some() {
         "ended".to_string()
     } else if control.paused {
         "paused".to_string()
@@ -158,7 +158,8 @@ fn write_panel(
     let _ = writeln!(
         t,
         "step {} of max {}   [{state}]",
-        mission.step, s.max_steps
+        mission.step(),
+        s.max_steps
     );
     let _ = writeln!(
         t,

@@ -86,7 +86,7 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
     let prob = world.resource::<ProbabilityMap>();
     let aco = world.resource::<PheromoneMap>();
     let cov = world.resource::<CoverageMap>();
-    let spec = &mission.prepared.world;
+    let spec = &mission.prepared().world;
     let (w, h) = (spec.width, spec.height);
     let n = d.uav_count();
     let s = cfg.size;
@@ -94,8 +94,8 @@ pub fn observe(d: &Driver, cfg: &ObsConfig, maps: &mut [f32], state: &mut [f32],
     let per_uav = CHANNELS.len() * plane;
     let stride = cfg.view / s as f64;
     let half = (s as f64 - 1.0) / 2.0;
-    let k = mission.step;
-    let max_steps = mission.prepared.scenario.max_steps.max(1);
+    let k = mission.step();
+    let max_steps = mission.prepared().scenario.max_steps.max(1);
     let uavs: Vec<_> = (0..n).map(|i| d.uav(i).clone()).collect();
     let targets: Vec<DVec2> = (0..d.target_count())
         .map(|j| d.target(j))

@@ -16,7 +16,7 @@ pub fn render(d: &Driver, px: usize) -> (usize, usize, Vec<u8>) {
     let mission = world.resource::<Mission>();
     let prob = world.resource::<ProbabilityMap>();
     let cov = world.resource::<CoverageMap>();
-    let spec = &mission.prepared.world;
+    let spec = &mission.prepared().world;
     let (w, h) = (spec.width as usize, spec.height as usize);
     let px = px.max(8);
     let scale = px as f64 / w.max(h) as f64;

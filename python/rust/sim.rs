@@ -116,7 +116,7 @@ impl Sim {
     /// and every move flown so far replayed through the core, which is deterministic. Costs the
     /// mission's set-up (its maps copied) plus the steps flown so far, without observations.
     pub fn fork(&self) -> Self {
-        let prepared = self.driver.world().resource::<Mission>().prepared.clone();
+        let prepared = self.driver.world().resource::<Mission>().prepared().clone();
         let mut driver = driver_on(&self.cfg, prepared);
         let n = self.agents();
         if n > 0 {
@@ -171,12 +171,12 @@ impl Sim {
         } else {
             0.0
         };
-        let max_steps = f64::from(mission.prepared.scenario.max_steps.max(1));
+        let max_steps = f64::from(mission.prepared().scenario.max_steps.max(1));
         [
             w.resource::<CoverageMap>().rate() as f32,
             (captured / targets) as f32,
             searched.clamp(0.0, 1.0) as f32,
-            (f64::from(mission.step) / max_steps).min(1.0) as f32,
+            (f64::from(mission.step()) / max_steps).min(1.0) as f32,
         ]
     }
 
@@ -313,7 +313,7 @@ impl Sim {
         let shared =
             r.search * (removed - self.removed) + r.coverage * (coverage - self.coverage) + r.step;
         let mission = w.resource::<Mission>();
-        let ended = mission.ended;
+        let ended = mission.ended();
         let terminated = (0..n)
             .map(|i| matches!(self.driver.uav(i).mode, UavMode::Landed | UavMode::Lost))
             .collect();

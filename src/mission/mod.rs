@@ -18,18 +18,45 @@ pub struct SimTime;
 #[derive(Debug, Clone, Resource)]
 pub struct Mission {
     /// The world being flown.
-    pub prepared: Arc<PreparedWorld>,
+    pub(crate) prepared: Arc<PreparedWorld>,
     /// The prior's name (`mtpm`, `tpm`, `mtpm_axis`, `uniform`).
-    pub prior: &'static str,
+    pub(crate) prior: &'static str,
     /// The planner's name (`aco_apf`, ...; `external` until a planner plugin names itself).
-    pub planner: String,
+    pub(crate) planner: String,
     /// The step just completed (0 before the first).
-    pub step: u32,
+    pub(crate) step: u32,
     /// Set when the mission ends.
-    pub ended: Option<MissionEnded>,
+    pub(crate) ended: Option<MissionEnded>,
 }
 
+/// The mission's state is the core's: a host system reads it through these (a `ResMut<Mission>`
+/// gives nothing to write, so no host can end a mission or move its clock behind the metrics).
 impl Mission {
+    /// The world being flown.
+    pub fn prepared(&self) -> &Arc<PreparedWorld> {
+        &self.prepared
+    }
+
+    /// The prior's name (`mtpm`, `tpm`, `mtpm_axis`, `uniform`).
+    pub fn prior(&self) -> &'static str {
+        self.prior
+    }
+
+    /// The planner's name (`aco_apf`, ...; `external` until a planner plugin names itself).
+    pub fn planner(&self) -> &str {
+        &self.planner
+    }
+
+    /// The step just completed (0 before the first).
+    pub fn step(&self) -> u32 {
+        self.step
+    }
+
+    /// How the mission ended, once it has.
+    pub fn ended(&self) -> Option<MissionEnded> {
+        self.ended
+    }
+
     /// The method's name as outputs show it: the prior alone with the paper's planner
     /// (`mtpm`), else `prior+planner` (`uniform+lawnmower`).
     pub fn method_name(&self) -> String {

@@ -16,7 +16,11 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
 /// States expanded before the search gives up (the UAV then descends the return field).
-pub const MAX_EXPANSIONS: usize = 200_000;
+pub const MAX_EXPANSIONS: usize = 20_000;
+
+/// Cells of course searched: beyond it the course is scored by the return field's distance
+/// (the turn limit's cost is a U-turn or a detour round a nearby margin, both shorter).
+pub const HORIZON: f64 = 32.0;
 
 /// Fixed-point scale of path lengths in the queue.
 const SCALE: f64 = 1024.0;
@@ -36,7 +40,9 @@ pub struct HomeQuery<'a> {
 }
 
 /// The first move and the length of the shortest course home from `cell` heading `heading`
-/// (any angle), or `None` when none is found within [`MAX_EXPANSIONS`].
+/// (any angle), or `None` when none is found within [`MAX_EXPANSIONS`]. Courses are searched
+/// [`HORIZON`] cells out; a course that reaches it is scored by its length so far plus the
+/// return field's distance from where it got to.
 pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f64)> {
     let lands = |c: IVec2| {
         let p = centre(c);
@@ -44,10 +50,12 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
     };
     let h = |c: IVec2| ((q.distance)(c) - q.land_radius).max(0.0);
     let key = |c: IVec2, d: usize| (c.x, c.y, d as u8);
-    // (f, g, x, y, heading, first move index): ties broken by the state, so the course is the
-    // same on every machine.
-    let mut open: BinaryHeap<Reverse<(u64, u64, i32, i32, u8, u8)>> = BinaryHeap::new();
-    let mut best: HashMap<(i32, i32, u8), u64> = HashMap::new();
+    // (f, longest g first, x, y, heading, first move index): among states of equal f the one
+    // farthest along goes first (on an open grid many courses tie, and this follows one of them
+    // instead of widening over all), then the state, so the course is the same on every machine.
+    let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, i32, i32, u8, u8)>> = BinaryHeap::new();
+    let mut best: HashMap<(i32, i32, u8), u64, BuildStateHasher> = HashMap::default();
+    let horizon = (HORIZON * SCALE) as u64;
     for (j, &d) in NEIGHBOURS.iter().enumerate() {
         if angle_between(move_angle(d), heading) > q.phi_max + ANGLE_EPS
             || !q.viable.allows(cell, d, true)
@@ -59,17 +67,20 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
         let f = g + (h(c) * SCALE) as u64;
         if best.get(&key(c, j)).is_none_or(|&b| g < b) {
             best.insert(key(c, j), g);
-            open.push(Reverse((f, g, c.x, c.y, j as u8, j as u8)));
+            open.push(Reverse((f, Reverse(g), c.x, c.y, j as u8, j as u8)));
         }
     }
     let mut expanded = 0;
-    while let Some(Reverse((_, g, x, y, hd, first))) = open.pop() {
+    while let Some(Reverse((_, Reverse(g), x, y, hd, first))) = open.pop() {
         let c = IVec2::new(x, y);
         if best.get(&(x, y, hd)).is_some_and(|&b| b < g) {
             continue;
         }
         if lands(c) {
             return Some((NEIGHBOURS[first as usize], g as f64 / SCALE));
+        }
+        if g >= horizon {
+            return Some((NEIGHBOURS[first as usize], g as f64 / SCALE + h(c)));
         }
         expanded += 1;
         if expanded > MAX_EXPANSIONS {
@@ -87,12 +98,35 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
             if best.get(&key(n, j)).is_none_or(|&b| gn < b) {
                 best.insert(key(n, j), gn);
                 let f = gn + (h(n) * SCALE) as u64;
-                open.push(Reverse((f, gn, n.x, n.y, j as u8, first)));
+                open.push(Reverse((f, Reverse(gn), n.x, n.y, j as u8, first)));
             }
         }
     }
     None
 }
+
+/// A multiplicative hash of a state key (the default SipHash was a third of the search).
+#[derive(Default, Clone, Copy)]
+struct StateHasher(u64);
+
+impl std::hash::Hasher for StateHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+    }
+    fn write_i32(&mut self, i: i32) {
+        self.0 = (self.0.rotate_left(5) ^ u64::from(i as u32)).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.0 = (self.0.rotate_left(5) ^ u64::from(i)).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type BuildStateHasher = std::hash::BuildHasherDefault<StateHasher>;
 
 #[cfg(test)]
 mod tests {
