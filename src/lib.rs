@@ -26,6 +26,7 @@ pub mod plugin;
 pub mod prepared;
 pub mod report;
 pub mod runner;
+pub mod sarenv;
 pub mod scenario;
 pub mod schedule;
 pub mod seeds;

@@ -3,6 +3,7 @@
 mod batch;
 mod bench;
 mod run;
+mod sarenv;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -47,6 +48,9 @@ enum Command {
         /// A directory written by `run`, `batch` or `merge`.
         dir: PathBuf,
     },
+    /// Run SAREnv's baselines and our planners on SAREnv datasets, scored by SAREnv's rules
+    /// (docs/SARENV.md); writes sarenv.csv, sarenv.md and each plan as GeoJSON.
+    Sarenv(sarenv::SarenvArgs),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file (RON), or the name of an embedded one: paper, small, swarm8, large, swarm64,
@@ -108,6 +112,7 @@ pub fn main() -> i32 {
         Some(Command::Sweep(a)) => batch::sweep(a),
         Some(Command::Merge(a)) => batch::merge(a),
         Some(Command::Bench(a)) => bench::bench(a),
+        Some(Command::Sarenv(a)) => sarenv::sarenv(a),
         None => batch::paper(),
     };
     match result {
