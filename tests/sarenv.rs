@@ -324,3 +324,20 @@ fn a_dataset_folder_takes_its_frame_type_and_climate_from_features_geojson() {
     let paths = Planner::Spiral.plan(&e, 2, 10_000.0, 1);
     assert!((paths[0][0].0 - 503000.0).abs() < 1e-9);
 }
+
+#[test]
+fn the_area_at_the_default_scanline_step_is_within_0_02_percent_of_a_fine_one() {
+    use swarmsearch::sarenv::metrics::{AREA_STEP_M, buffered_area, sensor_radius};
+    let e = env1();
+    for p in [Planner::Greedy, Planner::Spiral, Planner::LaneSweep] {
+        let paths = p.plan(&e, 5, 100_000.0, 1);
+        let refs: Vec<&Vec<(f64, f64)>> = paths.iter().collect();
+        let coarse = buffered_area(&refs, sensor_radius(), AREA_STEP_M);
+        let fine = buffered_area(&refs, sensor_radius(), 0.25);
+        assert!(
+            (coarse / fine - 1.0).abs() < 5e-4,
+            "{}: {coarse} vs {fine}",
+            p.name()
+        );
+    }
+}

@@ -25,8 +25,9 @@ pub const FOV_DEG: f64 = 45.0;
 pub const ALTITUDE_M: f64 = 80.0;
 /// SAREnv's discount per metre.
 pub const DISCOUNT: f64 = 0.999;
-/// Scanline spacing of the area (metres).
-pub const AREA_STEP_M: f64 = 1.0;
+/// Scanline spacing of the area (metres): against 0.1 m, within 0.01% on the baselines' and
+/// LaneSweep's plans (measured; `docs/SARENV.md`).
+pub const AREA_STEP_M: f64 = 5.0;
 
 /// The footprint radius: `80 tan(22.5 deg)` = 33.137 m.
 pub fn sensor_radius() -> f64 {
@@ -182,14 +183,13 @@ impl<'a> Scorer<'a> {
         if victims.is_empty() {
             return 0.0;
         }
-        let valid: Vec<&Vec<Pt>> = paths
+        let segs: Vec<(Pt, Pt)> = paths
             .iter()
             .filter(|p| p.len() >= 2 && length(p) > 0.0)
+            .flat_map(|p| p.windows(2).map(|w| (w[0], w[1])))
             .collect();
-        let found = victims
-            .iter()
-            .filter(|v| valid.iter().any(|p| near(p, **v, self.radius)))
-            .count();
+        let index = SegmentIndex::new(&segs, self.radius);
+        let found = victims.iter().filter(|v| index.near(&segs, **v)).count();
         100.0 * found as f64 / victims.len() as f64
     }
 
@@ -210,9 +210,77 @@ impl<'a> Scorer<'a> {
     }
 }
 
-/// Whether `v` lies within `r` of the polyline `p`.
-fn near(p: &[Pt], v: Pt, r: f64) -> bool {
-    p.windows(2).any(|w| seg_dist2(w[0], w[1], v) <= r * r)
+/// Segments bucketed on a square grid of cells `4 r` wide: a point within `r` of a segment
+/// finds it in its own cell's bucket.
+struct SegmentIndex {
+    origin: Pt,
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    buckets: Vec<Vec<u32>>,
+    r: f64,
+}
+
+impl SegmentIndex {
+    fn new(segs: &[(Pt, Pt)], r: f64) -> Self {
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(a, b) in segs {
+            x0 = x0.min(a.0.min(b.0));
+            y0 = y0.min(a.1.min(b.1));
+            x1 = x1.max(a.0.max(b.0));
+            y1 = y1.max(a.1.max(b.1));
+        }
+        if segs.is_empty() {
+            (x0, y0, x1, y1) = (0.0, 0.0, 0.0, 0.0);
+        }
+        let cell = 4.0 * r.max(1.0);
+        let origin = (x0 - r, y0 - r);
+        let cols = (((x1 + r - origin.0) / cell).ceil() as usize).max(1);
+        let rows = (((y1 + r - origin.1) / cell).ceil() as usize).max(1);
+        let mut buckets = vec![Vec::new(); cols * rows];
+        let clampc = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
+        for (i, &(a, b)) in segs.iter().enumerate() {
+            let c0 = clampc((a.0.min(b.0) - r - origin.0) / cell, cols);
+            let c1 = clampc((a.0.max(b.0) + r - origin.0) / cell, cols);
+            let r0 = clampc((a.1.min(b.1) - r - origin.1) / cell, rows);
+            let r1 = clampc((a.1.max(b.1) + r - origin.1) / cell, rows);
+            for row in r0..=r1 {
+                for col in c0..=c1 {
+                    buckets[row * cols + col].push(i as u32);
+                }
+            }
+        }
+        Self {
+            origin,
+            cell,
+            cols,
+            rows,
+            buckets,
+            r,
+        }
+    }
+
+    fn near(&self, segs: &[(Pt, Pt)], v: Pt) -> bool {
+        let (fx, fy) = (
+            (v.0 - self.origin.0) / self.cell,
+            (v.1 - self.origin.1) / self.cell,
+        );
+        if segs.is_empty() || fx < 0.0 || fy < 0.0 {
+            return false;
+        }
+        let (col, row) = (fx as usize, fy as usize);
+        if col >= self.cols || row >= self.rows {
+            return false;
+        }
+        self.buckets[row * self.cols + col]
+            .iter()
+            .any(|&i| seg_dist2(segs[i as usize].0, segs[i as usize].1, v) <= self.r * self.r)
+    }
 }
 
 /// Squared distance from `v` to the segment `a b`.
@@ -228,46 +296,63 @@ fn seg_dist2(a: Pt, b: Pt, v: Pt) -> f64 {
     px * px + py * py
 }
 
-/// The x-interval where the horizontal line at `y` meets the segment `a b` buffered by `r`
-/// (a convex capsule, so one interval), if it does.
-fn capsule_span(a: Pt, b: Pt, r: f64, y: f64) -> Option<(f64, f64)> {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for c in [a, b] {
-        let e = y - c.1;
-        if e.abs() <= r {
-            let s = (r * r - e * e).sqrt();
-            lo = lo.min(c.0 - s);
-            hi = hi.max(c.0 + s);
-        }
+/// A segment buffered by `r` (a convex capsule), ready to meet horizontal lines.
+struct Capsule {
+    a: Pt,
+    b: Pt,
+    r: f64,
+    /// Unit direction, length; `None` for a zero-length segment.
+    dir: Option<(f64, f64, f64)>,
+}
+
+impl Capsule {
+    fn new(a: Pt, b: Pt, r: f64) -> Self {
+        let l = dist(a, b);
+        let dir = (l > 0.0).then(|| ((b.0 - a.0) / l, (b.1 - a.1) / l, l));
+        Self { a, b, r, dir }
     }
-    // The swept rectangle: 0 <= (p - a).u <= L and |(p - a).n| <= r, linear in x.
-    let l = dist(a, b);
-    if l > 0.0 {
-        let (ux, uy) = ((b.0 - a.0) / l, (b.1 - a.1) / l);
-        let (nx, ny) = (-uy, ux);
-        let ey = y - a.1;
-        let mut s0 = f64::NEG_INFINITY;
-        let mut s1 = f64::INFINITY;
-        let mut ok = true;
-        for (coef, konst, min, max) in [(ux, ey * uy, 0.0, l), (nx, ey * ny, -r, r)] {
-            // min <= coef * (x - ax) + konst <= max
-            if coef.abs() < 1e-15 {
-                if konst < min || konst > max {
-                    ok = false;
-                }
-            } else {
-                let (p, q) = ((min - konst) / coef, (max - konst) / coef);
-                s0 = s0.max(p.min(q));
-                s1 = s1.min(p.max(q));
+
+    /// The x-interval where the horizontal line at `y` meets the capsule (one interval, as it
+    /// is convex), if it does.
+    #[inline]
+    fn span(&self, y: f64) -> Option<(f64, f64)> {
+        let r = self.r;
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for c in [self.a, self.b] {
+            let e = y - c.1;
+            if e.abs() <= r {
+                let s = (r * r - e * e).sqrt();
+                lo = lo.min(c.0 - s);
+                hi = hi.max(c.0 + s);
             }
         }
-        if ok && s0 <= s1 {
-            lo = lo.min(a.0 + s0);
-            hi = hi.max(a.0 + s1);
+        // The swept rectangle: 0 <= (p - a).u <= L and |(p - a).n| <= r, linear in x.
+        if let Some((ux, uy, l)) = self.dir {
+            let (nx, ny) = (-uy, ux);
+            let ey = y - self.a.1;
+            let mut s0 = f64::NEG_INFINITY;
+            let mut s1 = f64::INFINITY;
+            let mut ok = true;
+            for (coef, konst, min, max) in [(ux, ey * uy, 0.0, l), (nx, ey * ny, -r, r)] {
+                // min <= coef * (x - ax) + konst <= max
+                if coef.abs() < 1e-15 {
+                    if konst < min || konst > max {
+                        ok = false;
+                    }
+                } else {
+                    let (p, q) = ((min - konst) / coef, (max - konst) / coef);
+                    s0 = s0.max(p.min(q));
+                    s1 = s1.min(p.max(q));
+                }
+            }
+            if ok && s0 <= s1 {
+                lo = lo.min(self.a.0 + s0);
+                hi = hi.max(self.a.0 + s1);
+            }
         }
+        (lo <= hi).then_some((lo, hi))
     }
-    (lo <= hi).then_some((lo, hi))
 }
 
 /// The scanlines' angle to the x axis, radians: no multiple of 45 degrees, so that no straight
@@ -301,15 +386,30 @@ pub fn buffered_area(paths: &[&Vec<Pt>], r: f64, h: f64) -> f64 {
     let base = y0 - r;
     let rows = ((y1 + r - base) / h).ceil() as usize + 1;
     let mut buckets: Vec<Vec<(f64, f64)>> = vec![Vec::new(); rows];
+    // Consecutive segments of a path give overlapping chords on most rows: a chord that meets
+    // the one the previous segment left on its row extends it instead of adding another.
+    let mut stamp: Vec<usize> = vec![usize::MAX; rows];
+    let mut seg = 0usize;
     for p in &paths {
+        seg += 1;
         for w in p.windows(2) {
+            seg += 1;
             let (a, b) = (w[0], w[1]);
+            let cap = Capsule::new(a, b, r);
             let lo = ((a.1.min(b.1) - r - base) / h - 0.5).floor().max(0.0) as usize;
             let hi = (((a.1.max(b.1) + r - base) / h - 0.5).ceil() as usize).min(rows - 1);
-            for (k, bucket) in buckets.iter_mut().enumerate().take(hi + 1).skip(lo) {
+            for k in lo..=hi {
                 let y = base + (k as f64 + 0.5) * h;
-                if let Some(s) = capsule_span(a, b, r, y) {
-                    bucket.push(s);
+                if let Some((s0, s1)) = cap.span(y) {
+                    let bucket = &mut buckets[k];
+                    match bucket.last_mut() {
+                        Some(last) if stamp[k] == seg - 1 && s0 <= last.1 && s1 >= last.0 => {
+                            last.0 = last.0.min(s0);
+                            last.1 = last.1.max(s1);
+                        }
+                        _ => bucket.push((s0, s1)),
+                    }
+                    stamp[k] = seg;
                 }
             }
         }
