@@ -34,7 +34,7 @@ pub struct SarenvArgs {
     #[arg(long, default_value_t = 100_000.0)]
     pub budget: f64,
     /// Planners, comma separated (default all): RandomWalk, Greedy, Spiral, Concentric, Pizza,
-    /// LaneSweep.
+    /// LaneSweep, LaneSweep60.
     #[arg(long, value_delimiter = ',')]
     pub planners: Vec<String>,
     /// People to find, drawn from the heatmap for each victim seed.

@@ -47,8 +47,8 @@ enum Orient {
 struct Bands<'a> {
     env: &'a Environment,
     orient: Orient,
-    /// Across index of each band's centre line, ascending.
-    centres: Vec<usize>,
+    /// Across position of each band's centre line (bin-centre units), ascending.
+    centres: Vec<f64>,
     /// Per band, the mass of its 3 bins at each along index.
     mass: Vec<Vec<f64>>,
     /// The launch point in (across, along) bin-centre units.
@@ -58,7 +58,10 @@ struct Bands<'a> {
 }
 
 impl<'a> Bands<'a> {
-    fn new(env: &'a Environment, orient: Orient, offset: usize) -> Option<Self> {
+    /// Bands `width` bins wide (3: lanes on a row's centre line, seeing 3 rows by SAREnv's
+    /// bin-centre rule; 2: lanes on the line between two rows, whose 66 m footprint covers
+    /// both rows whole), the first starting at `offset`.
+    fn new(env: &'a Environment, orient: Orient, offset: usize, width: usize) -> Option<Self> {
         let g = &env.heatmap;
         let (n_across, n_along) = match orient {
             Orient::Rows => (g.height, g.width),
@@ -68,16 +71,17 @@ impl<'a> Bands<'a> {
             Orient::Rows => g.at(across, along),
             Orient::Cols => g.at(along, across),
         };
-        let centres: Vec<usize> = (offset..n_across).step_by(3).collect();
-        let mass = centres
+        // Rows lo..lo + width of each band.
+        let starts: Vec<usize> = (offset..n_across).step_by(width).collect();
+        let centres: Vec<f64> = starts
             .iter()
-            .map(|&c| {
+            .map(|&lo| lo as f64 + (width as f64 - 1.0) / 2.0)
+            .collect();
+        let mass = starts
+            .iter()
+            .map(|&lo| {
                 (0..n_along)
-                    .map(|a| {
-                        let lo = c.saturating_sub(1);
-                        let hi = (c + 1).min(n_across - 1);
-                        (lo..=hi).map(|k| at(k, a)).sum()
-                    })
+                    .map(|a| (lo..(lo + width).min(n_across)).map(|k| at(k, a)).sum())
                     .collect()
             })
             .collect();
@@ -89,9 +93,9 @@ impl<'a> Bands<'a> {
             Orient::Cols => (ux, uy),
         };
         let home = (0..centres.len()).min_by(|&i, &j| {
-            (centres[i] as f64 - launch.0)
+            (centres[i] - launch.0)
                 .abs()
-                .total_cmp(&(centres[j] as f64 - launch.0).abs())
+                .total_cmp(&(centres[j] - launch.0).abs())
         })?;
         Some(Self {
             env,
@@ -133,8 +137,8 @@ impl<'a> Bands<'a> {
             Anchor::Free => {
                 let (mut best, mut span) = (0.0, None);
                 let (mut cur, mut start) = (0.0, lo);
-                for a in lo..=hi {
-                    let v = m[a] - lambda;
+                for (a, &x) in m.iter().enumerate().take(hi + 1).skip(lo) {
+                    let v = x - lambda;
                     if cur <= 0.0 {
                         cur = v;
                         start = a;
@@ -150,8 +154,8 @@ impl<'a> Bands<'a> {
             }
             Anchor::Lo => {
                 let (mut best, mut span, mut cur) = (0.0, None, 0.0);
-                for a in lo..=hi {
-                    cur += m[a] - lambda;
+                for (a, &x) in m.iter().enumerate().take(hi + 1).skip(lo) {
+                    cur += x - lambda;
                     if cur > best {
                         best = cur;
                         span = Some((lo, a));
@@ -213,7 +217,7 @@ impl<'a> Bands<'a> {
         let start = self.env.center;
         let mut tour = vec![start];
         for (b, (s, e)) in segs {
-            let c = self.centres[b] as f64;
+            let c = self.centres[b];
             let (p, q) = (self.world(c, s as f64), self.world(c, e as f64));
             let here = *tour.last().expect("starts with the launch point");
             let (first, second) = if dist(here, p) <= dist(here, q) {
@@ -307,8 +311,14 @@ fn fit(bands: &Bands, side: Side, k: usize, budget: f64, prelude: &[Pt]) -> Opti
     Some(best)
 }
 
-/// LaneSweep's paths for `n` UAVs and a team budget (metres).
+/// LaneSweep's paths for `n` UAVs and a team budget (metres), lanes 90 m apart (bands of 3).
 pub fn plan(env: &Environment, n: usize, budget: f64) -> Vec<Path> {
+    plan_with(env, n, budget, 3)
+}
+
+/// The same with bands of `width` bins: 3 (SAREnv's bin-centre rule sees all 3 rows) or 2
+/// (the 66 m footprint covers both rows whole: no gaps between lanes for real people).
+pub fn plan_with(env: &Environment, n: usize, budget: f64, width: usize) -> Vec<Path> {
     let scorer = Scorer::new(env);
     let each = budget / n as f64;
     let prelude: Path = if PRELUDE_M > 0.0 && PRELUDE_M < each / 2.0 {
@@ -320,8 +330,8 @@ pub fn plan(env: &Environment, n: usize, budget: f64) -> Vec<Path> {
     };
     let mut best: Option<(f64, Vec<Path>)> = None;
     for orient in [Orient::Rows, Orient::Cols] {
-        for offset in 0..3 {
-            let Some(bands) = Bands::new(env, orient, offset) else {
+        for offset in 0..width {
+            let Some(bands) = Bands::new(env, orient, offset, width) else {
                 continue;
             };
             let mut plans = Vec::new();

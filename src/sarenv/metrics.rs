@@ -380,7 +380,7 @@ pub fn buffered_area(paths: &[&Vec<Pt>], r: f64, h: f64) -> f64 {
         y0 = y0.min(p.1);
         y1 = y1.max(p.1);
     }
-    if !(y0 <= y1) {
+    if y0.is_nan() || y1.is_nan() || y0 > y1 {
         return 0.0;
     }
     let base = y0 - r;

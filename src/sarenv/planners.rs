@@ -19,19 +19,24 @@ pub enum Planner {
     Concentric,
     /// SAREnv's Pizza.
     Pizza,
-    /// This project's multi-UAV lane sweep of the most probable ground ([`lanes`]).
+    /// This project's multi-UAV lane sweep of the most probable ground ([`lanes`]), lanes
+    /// 90 m apart.
     LaneSweep,
+    /// The same with lanes 60 m apart, inside the 66 m footprint: no unseen strips between
+    /// lanes for people on the ground.
+    LaneSweep60,
 }
 
 impl Planner {
     /// Every planner, baselines first.
-    pub const ALL: [Planner; 6] = [
+    pub const ALL: [Planner; 7] = [
         Planner::RandomWalk,
         Planner::Greedy,
         Planner::Spiral,
         Planner::Concentric,
         Planner::Pizza,
         Planner::LaneSweep,
+        Planner::LaneSweep60,
     ];
 
     /// The name (SAREnv's for its baselines).
@@ -43,6 +48,7 @@ impl Planner {
             Planner::Concentric => "Concentric",
             Planner::Pizza => "Pizza",
             Planner::LaneSweep => "LaneSweep",
+            Planner::LaneSweep60 => "LaneSweep60",
         }
     }
 
@@ -55,7 +61,7 @@ impl Planner {
 
     /// Whether this is one of SAREnv's baselines.
     pub fn is_baseline(self) -> bool {
-        self != Planner::LaneSweep
+        !matches!(self, Planner::LaneSweep | Planner::LaneSweep60)
     }
 
     /// The plan for `n` UAVs and a team budget in metres.
@@ -68,6 +74,7 @@ impl Planner {
             Planner::Concentric => baselines::concentric(c, r, n, budget),
             Planner::Pizza => baselines::pizza(c, r, n, budget),
             Planner::LaneSweep => lanes::plan(env, n, budget),
+            Planner::LaneSweep60 => lanes::plan_with(env, n, budget, 2),
         }
     }
 }

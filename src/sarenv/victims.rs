@@ -19,7 +19,7 @@ pub fn draw(env: &Environment, count: usize, seed: u64) -> Vec<Pt> {
     if total <= 0.0 {
         return Vec::new();
     }
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed ^ 0x5EED_0F_71C7);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed ^ 0x005E_ED0F_71C7);
     let w = env.heatmap.width;
     (0..count)
         .map(|_| {
