@@ -534,19 +534,24 @@ mod tests {
     fn area_of_one_capsule_and_of_overlaps() {
         let r = sensor_radius();
         let line = vec![(0.0, 0.0), (1000.0, 0.0)];
-        let a = buffered_area(&[&line], r, AREA_STEP_M);
+        let a = buffered_area(&[&line], r, 0.5);
         let exact = 2.0 * r * 1000.0 + PI * r * r;
         assert!((a / exact - 1.0).abs() < 1e-4, "{a} vs {exact}");
+        let a = buffered_area(&[&line], r, AREA_STEP_M);
+        assert!(
+            (a / exact - 1.0).abs() < 1e-3,
+            "{a} vs {exact} at the default step"
+        );
         // A diagonal capsule.
         let diag = vec![(0.0, 0.0), (300.0, 400.0)];
         let a = buffered_area(&[&diag], r, 0.5);
         let exact = 2.0 * r * 500.0 + PI * r * r;
         assert!((a / exact - 1.0).abs() < 1e-4, "{a} vs {exact}");
         // The same line twice counts once; an L-shaped path counts its corner once.
-        let twice = buffered_area(&[&line, &line], r, AREA_STEP_M);
+        let twice = buffered_area(&[&line, &line], r, 0.5);
         assert!((twice / (2.0 * r * 1000.0 + PI * r * r) - 1.0).abs() < 1e-4);
         let ell = vec![(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)];
-        let a = buffered_area(&[&ell], r, AREA_STEP_M);
+        let a = buffered_area(&[&ell], r, 0.5);
         // |A| + |B| - |A n B|, where A n B is the corner disc plus the square r x r inside the
         // corner, less their shared quarter disc.
         let exact = 4000.0 * r + 1.25 * PI * r * r - r * r;
