@@ -5,7 +5,7 @@ use glam::IVec2;
 use std::hint::black_box;
 use std::time::Duration;
 use swarmsearch::experiment::{BatchSpec, run_batch};
-use swarmsearch::maps::lanes::wide;
+use swarmsearch::fast::lanes::wide;
 use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use swarmsearch::methods::{METHODS, Mtpm, Tpm};
 use swarmsearch::metrics::Recording;

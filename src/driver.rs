@@ -109,15 +109,15 @@ impl Driver {
     }
 
     /// Whether the sensing system asks for its disc rows' cache lines ahead
-    /// ([`crate::maps::prefetch::PrefetchRows`]): for drivers stepped many in turn on one
+    /// ([`crate::fast::prefetch::PrefetchRows`]): for drivers stepped many in turn on one
     /// thread. No value changes.
     pub fn prefetch_rows(&mut self, on: bool) {
         if on {
             self.world
-                .insert_resource(crate::maps::prefetch::PrefetchRows);
+                .insert_resource(crate::fast::prefetch::PrefetchRows);
         } else {
             self.world
-                .remove_resource::<crate::maps::prefetch::PrefetchRows>();
+                .remove_resource::<crate::fast::prefetch::PrefetchRows>();
         }
     }
 

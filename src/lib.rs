@@ -13,6 +13,7 @@ pub mod agents;
 pub mod bench;
 pub mod driver;
 pub mod experiment;
+pub mod fast;
 pub mod knowledge;
 pub mod maps;
 pub mod methods;

@@ -6,7 +6,8 @@
 use glam::{DVec2, IVec2};
 use swarmsearch::agents::UavMode;
 use swarmsearch::driver::Driver;
-use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, cell_index, prefetch};
+use swarmsearch::fast::prefetch;
+use swarmsearch::maps::{CoverageMap, PheromoneMap, ProbabilityMap, cell_index};
 use swarmsearch::mission::Mission;
 use swarmsearch::planning::constraints::CandidateSet;
 use swarmsearch::planning::moves::{NEIGHBOURS, centre, on_map};

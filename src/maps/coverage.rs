@@ -31,7 +31,7 @@ impl CoverageMap {
             // unvisited area of a huge map is never materialised (10000 x 10000 keeps 12.5 B
             // a cell instead of 16.2).
             last: if cells <= EAGER_CELLS {
-                super::pages::filled(cells, 0)
+                crate::fast::pages::filled(cells, 0)
             } else {
                 vec![0; cells]
             },

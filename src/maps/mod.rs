@@ -2,15 +2,13 @@
 //! (eqs. 8-9), coverage (eq. 16), and the sensor disc they are all updated over.
 
 pub mod coverage;
-pub mod exp;
 pub mod kernel;
-pub mod lanes;
-pub mod ln;
-pub mod pages;
 pub mod pheromone;
-pub mod prefetch;
 pub mod probability;
 pub mod view;
+
+// Their old paths, for the modules that still import them from here (`planning/`, `tests/`).
+pub use crate::fast::{lanes, pages, prefetch};
 
 pub use coverage::CoverageMap;
 pub use kernel::{Crescents, SensorKernel};

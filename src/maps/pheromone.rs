@@ -26,7 +26,7 @@ impl PheromoneMap {
     pub fn new(cells: usize, min: f64, max: f64, rise: f64) -> Self {
         let init = ((min + max) / 2.0) as f32;
         Self {
-            value: super::pages::filled(cells, init),
+            value: crate::fast::pages::filled(cells, init),
             init,
             min: min as f32,
             max: max as f32,

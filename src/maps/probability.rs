@@ -5,7 +5,7 @@
 //! bands log P reaches -1e5, where linear doubles underflow to 0 and the roulette of eq. (14) would
 //! have nothing to compare. The sums behind r_TPM (eq. 17) are kept incrementally.
 
-use super::exp;
+use crate::fast::exp;
 use crate::methods::{Covariance, Observation, PriorMethod};
 use crate::scenario::Params;
 use crate::world::WorldSpec;
@@ -241,7 +241,7 @@ pub fn initial_log_map_from(
     method: &dyn PriorMethod,
     p: &Params,
 ) -> Vec<f32> {
-    let mut map = super::lanes::wide(
+    let mut map = crate::fast::lanes::wide(
         #[inline(always)]
         || initial_log_map_in(world, sightings, method, p),
     );
@@ -278,14 +278,14 @@ fn initial_log_map_in(
         // The uniform prior: N_T / (Lx Ly) everywhere (ln 0 = -inf with no target).
         let cells = f64::from(w) * f64::from(h);
         let n = world.targets.len() as f64;
-        return super::pages::filled(w as usize * h as usize, libm::log(n / cells) as f32);
+        return crate::fast::pages::filled(w as usize * h as usize, libm::log(n / cells) as f32);
     }
     // A plain loop (not an iterator adapter) so Density::new is inlined into the wide lanes.
     // Each density normalises itself over the map (a sum in a fixed order of its own), so
     // they are built on rayon's threads on large maps, each in the wide lanes, in order.
     let obs: Vec<&Observation> = sightings.iter().flatten().collect();
     let density = |o: &&Observation| {
-        super::lanes::wide(
+        crate::fast::lanes::wide(
             #[inline(always)]
             || Density::new(o.pos, method.covariance(o, p), w, h),
         )
@@ -296,7 +296,7 @@ fn initial_log_map_in(
     } else {
         obs.iter().map(density).collect()
     };
-    let mut out = super::pages::filled(w as usize * h as usize, f32::NEG_INFINITY);
+    let mut out = crate::fast::pages::filled(w as usize * h as usize, f32::NEG_INFINITY);
     if dens.is_empty() {
         return out;
     }
@@ -333,7 +333,7 @@ fn tiled<const T: usize>(dens: &[Density], w: u32, h: u32, log_n: f64, out: &mut
         let sy = i as u32 * SUPER;
         // Each band is compiled for the wide lanes again: a closure rayon calls is not inlined
         // into the caller's wide function.
-        super::lanes::wide(
+        crate::fast::lanes::wide(
             #[inline(always)]
             || tiled_band::<T>(dens, w, (sy, (sy + SUPER).min(h)), log_n, rows),
         );
@@ -417,8 +417,8 @@ fn tiled_band<const T: usize>(
                             *s += if *v > *m - LSE_CUTOFF { e } else { 0.0 };
                         }
                     }
-                    // ln of the sums in vector lanes, libm's bit for bit (maps/ln.rs).
-                    super::ln::ln_in_place(sum);
+                    // ln of the sums in vector lanes, libm's bit for bit (fast/ln.rs).
+                    crate::fast::ln::ln_in_place(sum);
                     for ((cell, m), l) in cells.iter_mut().zip(max.iter()).zip(sum.iter()) {
                         *cell = (*m + *l - log_n) as f32;
                     }
@@ -546,7 +546,7 @@ pub struct ProbabilityMap {
 impl ProbabilityMap {
     /// Start a mission from an initial log map.
     pub fn new(width: u32, height: u32, log_p: Vec<f32>) -> Self {
-        let sum0 = super::lanes::wide(
+        let sum0 = crate::fast::lanes::wide(
             #[inline(always)]
             || total_probability(&log_p),
         );
@@ -609,7 +609,7 @@ impl ProbabilityMap {
 
     /// Sum of P now, summed afresh over the map with libm's exp (one pass over the map).
     pub fn total(&self) -> f64 {
-        super::lanes::wide(
+        crate::fast::lanes::wide(
             #[inline(always)]
             || total_probability(&self.log_p),
         )
@@ -808,7 +808,7 @@ mod tests {
             if case % 7 == 0 {
                 map[n - 1] = f32::NEG_INFINITY;
             }
-            let got = super::super::lanes::wide(|| total_probability(&map));
+            let got = crate::fast::lanes::wide(|| total_probability(&map));
             assert_eq!(got.to_bits(), plain_sum(&map).to_bits(), "case {case}");
         }
     }
@@ -955,7 +955,7 @@ mod tests {
             let sy = rng.random_range(0.3f64..120.0);
             let rho = rng.random_range(-0.95..0.95);
             let cov = Covariance::from_sigmas(sx, sy, rho);
-            let d = super::super::lanes::wide(|| Density::new(mean, cov, w, h));
+            let d = crate::fast::lanes::wide(|| Density::new(mean, cov, w, h));
             let want = plain_log_z(&d, w, h, &cov);
             assert_eq!(
                 d.log_z.to_bits(),
@@ -978,7 +978,7 @@ mod tests {
         for l in [-36.0f32, -36.5, -36.7, -37.4, -37.43, -37.5, -38.2, -40.0] {
             let mut map = vec![0.0f32];
             map.extend(std::iter::repeat_n(l, 600));
-            let got = super::super::lanes::wide(|| total_probability(&map));
+            let got = crate::fast::lanes::wide(|| total_probability(&map));
             assert_eq!(got.to_bits(), plain_sum(&map).to_bits(), "l = {l}");
         }
     }

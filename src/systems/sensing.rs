@@ -10,9 +10,9 @@
 //! not yet detected (see `knowledge/contact.rs`).
 
 use crate::agents::{Target, TargetId, Uav, UavId};
+use crate::fast::prefetch::PrefetchRows;
 use crate::knowledge::contact::{self, Contact};
 use crate::knowledge::{DiscLog, Knowledge, LocalMaps, SwarmKnowledge};
-use crate::maps::prefetch::PrefetchRows;
 use crate::maps::{CoverageMap, PheromoneMap, ProbabilityMap, SensorKernel};
 use crate::mission::Mission;
 use crate::planning::moves::centre;
@@ -317,7 +317,7 @@ const PREFETCH_CELLS: usize = 1 << 16;
 
 /// One UAV's disc at `cell` in step `k >= 1`: the search update of P and eq. (9) on Aco over
 /// every on-map cell within R_uav, and those cells marked searched at step `k`. Runs in the
-/// widest vector lanes the CPU has (`maps::lanes`); `benches/mission.rs` measures this very
+/// widest vector lanes the CPU has (`fast::lanes`); `benches/mission.rs` measures this very
 /// function against its floor.
 #[inline(always)]
 pub fn sense_disc(
@@ -348,7 +348,7 @@ pub fn sense_disc_with(
         "sensing happens from step 1 (0 means never searched)"
     );
     let prefetch = rows_ahead && width as usize * height as usize >= PREFETCH_CELLS;
-    crate::maps::lanes::wide(
+    crate::fast::lanes::wide(
         #[inline(always)]
         || {
             kernel.for_each_span(
@@ -359,12 +359,12 @@ pub fn sense_disc_with(
                 #[inline(always)]
                 |base, x0, k0, n| {
                     let start = base + x0;
-                    // The row AHEAD rows on, about as wide (maps/prefetch.rs).
+                    // The row AHEAD rows on, about as wide (fast/prefetch.rs).
                     if prefetch {
                         let ahead = start + AHEAD * width as usize;
-                        crate::maps::prefetch::span(prob.log_p(), ahead, n);
-                        crate::maps::prefetch::span(aco.stored(), ahead, n);
-                        crate::maps::prefetch::span(cov.steps(), ahead, n);
+                        crate::fast::prefetch::span(prob.log_p(), ahead, n);
+                        crate::fast::prefetch::span(aco.stored(), ahead, n);
+                        crate::fast::prefetch::span(cov.steps(), ahead, n);
                     }
                     // The running r_TPM sum's loss reads ln P before the search; the search's
                     // ln P += ln f then runs in the pheromone's loop, which also writes the

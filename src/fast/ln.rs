@@ -59,7 +59,7 @@ pub fn ln_in_place(xs: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::maps::lanes::{Lanes, set_max_lanes, wide};
+    use crate::fast::lanes::{Lanes, set_max_lanes, wide};
     use rand::{RngExt, SeedableRng};
 
     fn check(x: f64) {

@@ -137,9 +137,9 @@ mod tests {
 
     #[test]
     fn vector_lanes_of_every_width_equal_libm() {
-        // The loops run in AVX-512 or AVX2 lanes where the CPU has them (maps::lanes): each
+        // The loops run in AVX-512 or AVX2 lanes where the CPU has them (fast::lanes): each
         // width's vectorised exp must be libm's bit for bit too.
-        use crate::maps::lanes::{Lanes, wide};
+        use crate::fast::lanes::{Lanes, wide};
         let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
         let xs: Vec<f64> = (0..300_000)
             .map(|i| match i % 3 {
@@ -153,9 +153,9 @@ mod tests {
             let mut got = xs.clone();
             let run = |v: &mut [f64]| wide(|| exp_in_place(v));
             // Forced width for this call only: the limit is process-wide, so restore it.
-            crate::maps::lanes::set_max_lanes(lanes);
+            crate::fast::lanes::set_max_lanes(lanes);
             run(&mut got);
-            crate::maps::lanes::set_max_lanes(Lanes::Avx512);
+            crate::fast::lanes::set_max_lanes(Lanes::Avx512);
             let bad = got
                 .iter()
                 .zip(&want)
