@@ -9,9 +9,11 @@
 //! times its L2, and swept in the same order every step, each world would find its lines
 //! evicted by the others since its last step (a least-recently-used cache keeps nothing of a
 //! cyclic sweep larger than itself); swept back and forth, the worlds a thread stepped last
-//! are the first it steps next, while their lines are still there. The calling thread works
-//! instead of waiting (one thread fewer to wake per step), and the helpers spin between steps
-//! ([`SpinPool`]).
+//! are the first it steps next, while their lines are still there (against every thread taking
+//! its own forward, then the others' forward: 1.25-1.38x the vectorised env's rate at 1000 x
+//! 1000, 1.04-1.17x at 200 x 200, alternated builds, docs/PERFORMANCE.md). The calling thread
+//! works instead of waiting (one thread fewer to wake per step), and the helpers spin between
+//! steps ([`SpinPool`]).
 //!
 //! The worlds of a reset are built all at once on a second pool of `threads` threads
 //! ("builders", [`Workers::run_building`]), where a world's initial map and return field are
