@@ -10,6 +10,7 @@
 //! coverage path planning (Choset, "Coverage of known spaces: the boustrophedon cellular
 //! decomposition", Autonomous Robots 2000; the parallel sweep of the IAMSAR manual).
 
+use super::distance::{home_distance, octile};
 use super::navigate::{Course, NavGrid, Navigator};
 use super::{MoveContext, PluginPlanner};
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
@@ -17,9 +18,10 @@ use crate::knowledge::Known;
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice};
+use crate::planning::forces::FORCE_EPS;
 use crate::planning::moves::centre;
 use crate::prepared::PreparedWorld;
-use crate::scenario::{Params, ReturnPath};
+use crate::scenario::Params;
 use crate::schedule::{SwarmStep, SwarmSystems};
 use crate::systems::order::InIdOrder;
 use bevy_app::{App, Plugin};
@@ -134,16 +136,13 @@ impl LawnmowerState {
                             (a1, a0)
                         };
                         let (from, to) = (clear_along(grid, from, to), clear_along(grid, to, from));
-                        let reach = super::tour::routing::octile(pos, from);
-                        let lane = super::tour::routing::octile(from, to);
+                        let reach = octile(pos, from);
+                        let lane = octile(from, to);
                         if used + reach + lane + home_cost(to) > p.resource {
                             // The part of the lane the resource still pays for, if any.
                             let mut end = from;
                             let step = (to - from).normalize_or_zero() * 10.0;
-                            while used
-                                + reach
-                                + super::tour::routing::octile(from, end + step)
-                                + home_cost(end + step)
+                            while used + reach + octile(from, end + step) + home_cost(end + step)
                                 <= p.resource
                                 && end.distance(from) + 10.0 <= to.distance(from)
                             {
@@ -183,26 +182,6 @@ fn clear_along(grid: &NavGrid, from: DVec2, to: DVec2) -> DVec2 {
         p += step;
     }
     p
-}
-
-/// The distance home the return rule uses: the geodesic field G, or straight to the nearest
-/// airport.
-pub fn home_distance(w: &PreparedWorld, q: DVec2) -> f64 {
-    let p = &w.params;
-    let cell = glam::IVec2::new(
-        (q.x.floor() as i32).clamp(0, p.width as i32 - 1),
-        (q.y.floor() as i32).clamp(0, p.height as i32 - 1),
-    );
-    if p.switches.return_path == ReturnPath::Geodesic
-        && let Some(g) = &w.geodesic
-    {
-        return g.at(cell);
-    }
-    w.world
-        .airports
-        .iter()
-        .map(|a| a.distance(q))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Every Searching UAV's move, in index order.
@@ -252,18 +231,14 @@ pub fn decide(
         if let Some(g) = goal
             && state.deadline[i] == 0
         {
-            state.deadline[i] = k + (1.5 * super::tour::routing::octile(here, g)) as u32 + 60;
+            state.deadline[i] = k + (1.5 * octile(here, g)) as u32 + 60;
         }
         let (next, kind) = match candidates {
             CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
-            CandidateSet::Options(opts)
-                if chasing && steer.force.length() > super::aco_apf::FORCE_EPS =>
-            {
-                (
-                    apf_choice(&opts, steer.force, uav.heading),
-                    DecisionKind::Apf,
-                )
-            }
+            CandidateSet::Options(opts) if chasing && steer.force.length() > FORCE_EPS => (
+                apf_choice(&opts, steer.force, uav.heading),
+                DecisionKind::Apf,
+            ),
             CandidateSet::Options(opts) => {
                 let dir =
                     goal.and_then(|g| state.courses[i].direction(&state.nav, here, g, k, 2.0));
@@ -324,7 +299,7 @@ mod tests {
                     if j % 2 == 1 {
                         assert_eq!(route[j - 1].y, q.y);
                     }
-                    used += crate::planners::tour::routing::octile(pos, *q);
+                    used += octile(pos, *q);
                     pos = *q;
                 }
                 // The resource pays for the lanes and the way home (the S_e rule's threshold).

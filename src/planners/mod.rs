@@ -19,6 +19,11 @@
 //! | `greedy` | the move sequence of horizon H that brings the most probability mass into the sensor disc, with the APF chase |
 //! | `tour` | this project's: each target's orbit fitted from its sightings, targets routed to UAVs under their resources, flown along shortest paths, re-planned on every capture |
 //!
+//! What two planners share is a module of its own, never one planner's internals: [`common`]
+//! (the sightings, the moves eq. (2) allows, the chase), [`distance`] (steps, octile resource and
+//! the way home), [`navigate`] (flying round the obstacles) and [`lookahead`] (the look-ahead
+//! `greedy` flies and `tour` falls back on).
+//!
 //! A planner of your own is a system of your crate in `SwarmSystems::Decision` that sets
 //! `Steering::next` (see `examples/custom_planner.rs`): disable [`PlannerPlugin`] in
 //! [`SwarmSearchPlugins`](crate::plugin::SwarmSearchPlugins) and add your plugin, or wrap it in a
@@ -26,8 +31,10 @@
 
 pub mod aco_apf;
 pub mod common;
+pub mod distance;
 pub mod greedy;
 pub mod lawnmower;
+pub mod lookahead;
 pub mod navigate;
 pub mod random;
 pub mod tour;

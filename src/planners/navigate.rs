@@ -312,13 +312,6 @@ pub fn segment_distance(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     p.distance(a + ab * t)
 }
 
-/// Chebyshev distance: the steps a UAV needs between two points in open space (one cell along
-/// each axis per step, diagonals included).
-pub fn steps_between(a: DVec2, b: DVec2) -> f64 {
-    let d = (a - b).abs();
-    d.x.max(d.y)
-}
-
 /// Two grids: paths keep the wide margin (R_safe plus the planners' clearance) where the free
 /// space allows, and only R_safe plus a cell through passages narrower than that.
 #[derive(Debug, Clone)]

@@ -1,10 +1,10 @@
 //! `tour`, this project's planner: it uses what the swarm knows (the prior sightings and what it
 //! senses) to fly straight to the targets instead of searching for them.
 //!
-//! 1. Each target's motion is fitted to its sightings (`orbit_fit.rs`): the orbit of eq. (1)
-//!    (with the paper's four noiseless sightings, exactly), or straight-line motion when that
-//!    fits better (a drifting target); a target whose sightings determine neither is predicted
-//!    to stay at their mean.
+//! 1. Each target's motion is fitted to its sightings (`orbit_fit.rs`, `predict.rs`): the orbit
+//!    of eq. (1) (with the paper's four noiseless sightings, exactly), or straight-line motion
+//!    when that fits better (a drifting target); a target whose sightings determine neither is
+//!    predicted to stay at their mean.
 //! 2. The Searching UAVs are routed through the targets' predicted positions (`routing.rs`): each
 //!    leg aims at where its target will be when the UAV gets there, the routes keep every UAV's
 //!    resource for the way home, and the plan captures as many targets as the resources allow,
@@ -21,46 +21,60 @@
 //!    contact appears or is dropped, a target is given up, or a detected target is far from
 //!    where it was predicted.
 //! 6. A UAV with no target left spends its resource on the probability mass that is left in its
-//!    map (the `greedy` look-ahead) until the return rule sends it home.
+//!    map (the `greedy` look-ahead, `lookahead.rs`) until the return rule sends it home.
+//!
+//! Steps 4 and 5 are one holder's plan (`plan.rs`); `decide` below runs them for every holder
+//! (`plan_holders`), then moves each UAV (`aim`, `towards_goal`, `search_left`).
 //!
 //! Under limited communication (`comms.range`) each UAV plans on its own knowledge: its contacts,
 //! the captures it has heard of, and where it last heard the others were; it routes them all and
 //! flies its own route.
 
 mod orbit_fit;
+mod plan;
+mod predict;
 pub mod routing;
 
 pub use orbit_fit::{FittedOrbit, LinearFit, fit, fit_linear};
+pub use plan::{Goal, HolderPlan, Stop, TargetPlan};
+pub use predict::{Model, Prediction};
 
+use super::common::{contact_positions, towards};
+use super::distance::{home_distance, steps_between};
+use super::lookahead::best_move;
 use super::navigate::{Course, Navigator};
 use super::{MoveContext, PluginPlanner, Sightings};
 use crate::agents::{Steering, Uav, UavId, UavMode, flying_in_order};
-use crate::knowledge::{Contact, Knowledge, Known};
-use crate::maps::Crescents;
+use crate::knowledge::Known;
+use crate::maps::{Crescents, ProbabilityMap};
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice};
+use crate::planning::forces::FORCE_EPS;
 use crate::planning::moves::centre;
 use crate::scenario::Params;
 use crate::schedule::{SwarmStep, SwarmSystems};
 use crate::systems::order::InIdOrder;
-use crate::world::Orbit;
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
-use glam::DVec2;
-use routing::{Plan, Predict, Problem, UavStart};
+use glam::{DVec2, IVec2};
+use plan::{
+    BUDGET_SHARE, Flier, HomeCost, Legs, Picture, believed_fliers, look_again, solve, update_plan,
+};
+use predict::{Routed, Seen, Tracked};
+use routing::UavStart;
 
-/// Points of an orbit's position table (interpolated between).
-const TABLE: usize = 256;
-/// A detected target this far from its prediction, cells, makes the planner plan again.
-const SURPRISE: f64 = 8.0;
-/// A capture this many steps off its planned step makes the planner plan again.
-const LATE: f64 = 40.0;
-/// A contact associates with a target's prediction within this many of the fit's residuals
-/// (and at least R_uav).
-const GATE_RESIDUALS: f64 = 4.0;
-/// After a plan made for a new or dropped contact, the next such plan waits this many steps.
-const CONTACT_REPLAN: u32 = 10;
+/// Cells of slack the routes add to the way home the return rule reckons with (the distance
+/// home times lambda_E plus e_reserve), so that a route ends while the UAV can still turn home
+/// with something to spare. The value is the first commit's (9c676a3), which does not record
+/// why 20 (`lawnmower` sizes its lanes with 10).
+const HOME_SLACK: f64 = 20.0;
+/// A UAV's path round the obstacles is planned anew when its goal has moved more than this
+/// many cells ([`Course::direction`]): the tour's goals are moving interception points, and
+/// an A* path every step they move would cost more than it gains. The value is the first
+/// commit's (9c676a3), which does not record why 10 (`lawnmower`, whose waypoints stay put,
+/// passes 2).
+const COURSE_REPLAN: f64 = 10.0;
 
 /// The tour planner.
 #[derive(Debug, Clone, Copy, Default)]
@@ -86,219 +100,6 @@ impl Plugin for Tour {
         }
         app.world_mut().insert_resource(state);
         app.add_systems(SwarmStep, decide.in_set(SwarmSystems::Decision));
-    }
-}
-
-/// How a target is predicted to move.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Model {
-    /// On its fitted orbit.
-    Orbit,
-    /// Straight on at its fitted velocity.
-    Linear,
-    /// At the mean of its sightings (or at the origin without any).
-    Still,
-}
-
-/// Where the planner expects a target: on its fitted orbit, on its fitted line, or at the mean
-/// of its sightings.
-#[derive(Debug, Clone)]
-pub struct Prediction {
-    /// The fitted orbit, if the sightings determine one.
-    pub fit: Option<FittedOrbit>,
-    /// The fitted straight-line motion, if the sightings determine one.
-    pub line: Option<LinearFit>,
-    /// The model used.
-    pub model: Model,
-    /// Whether the target was sighted at all (false under the `uniform` prior).
-    pub sighted: bool,
-    anchor: DVec2,
-    /// Map size, to keep straight-line predictions on the map.
-    bounds: DVec2,
-    /// Positions at TABLE equal steps of phase (the orbit's shape), for fast evaluation.
-    table: Vec<DVec2>,
-}
-
-impl Prediction {
-    fn new(sightings: &[crate::methods::Observation], bounds: DVec2) -> Self {
-        let fit = fit(sightings);
-        let line = fit_linear(sightings);
-        let model = match (fit, line) {
-            (Some(f), Some(l)) if l.residual < f.residual => Model::Linear,
-            (Some(_), _) => Model::Orbit,
-            (None, Some(_)) => Model::Linear,
-            (None, None) => Model::Still,
-        };
-        let anchor = match (model, fit, line) {
-            (Model::Orbit, Some(f), _) => f.orbit.centre,
-            (Model::Linear, _, Some(l)) => l.pos.clamp(DVec2::ZERO, bounds),
-            _ if sightings.is_empty() => DVec2::ZERO,
-            _ => sightings.iter().map(|o| o.pos).sum::<DVec2>() / sightings.len() as f64,
-        };
-        let table = match (model, fit) {
-            (Model::Orbit, Some(f)) => {
-                let o = &f.orbit;
-                (0..TABLE)
-                    .map(|i| {
-                        let a = std::f64::consts::TAU * i as f64 / TABLE as f64;
-                        DVec2::new(o.rx * libm::cos(a), o.ry * libm::sin(a)) + o.centre
-                    })
-                    .collect()
-            }
-            _ => Vec::new(),
-        };
-        Self {
-            fit,
-            line,
-            model,
-            sighted: !sightings.is_empty(),
-            anchor,
-            bounds,
-            table,
-        }
-    }
-
-    fn orbit(&self) -> Option<&Orbit> {
-        match self.model {
-            Model::Orbit => self.fit.as_ref().map(|f| &f.orbit),
-            _ => None,
-        }
-    }
-
-    /// How far from the prediction a contact may be and still be this target, cells.
-    fn gate(&self, r_uav: f64) -> f64 {
-        let residual = match self.model {
-            Model::Orbit => self.fit.map_or(0.0, |f| f.residual),
-            Model::Linear => self.line.map_or(0.0, |l| l.residual),
-            Model::Still => 0.0,
-        };
-        (GATE_RESIDUALS * residual).max(r_uav)
-    }
-}
-
-impl Predict for Prediction {
-    fn at(&self, t: f64) -> DVec2 {
-        if self.model == Model::Linear
-            && let Some(l) = &self.line
-        {
-            return (l.pos + l.vel * t).clamp(DVec2::ZERO, self.bounds);
-        }
-        let Some(o) = self.orbit() else {
-            return self.anchor;
-        };
-        let a = (o.phase + o.omega * t).rem_euclid(std::f64::consts::TAU);
-        let x = a / std::f64::consts::TAU * TABLE as f64;
-        let i = (x.floor() as usize) % TABLE;
-        let f = x - x.floor();
-        self.table[i].lerp(self.table[(i + 1) % TABLE], f)
-    }
-
-    fn anchor(&self) -> DVec2 {
-        self.anchor
-    }
-}
-
-/// A target as the plan sees it: its prediction, or, once detected, its contact's position and
-/// velocity.
-#[derive(Debug, Clone)]
-struct Tracked<'a> {
-    prediction: &'a Prediction,
-    /// (position, velocity, step) when detected.
-    seen: Option<(DVec2, DVec2, f64)>,
-}
-
-impl Predict for Tracked<'_> {
-    fn at(&self, t: f64) -> DVec2 {
-        match self.seen {
-            // The fitted orbit when it matches what is seen; else straight on from the last
-            // shared position (a short horizon: a UAV is near).
-            Some((pos, vel, k)) if self.prediction.at(k).distance(pos) > SURPRISE => {
-                pos + vel * (t - k).max(0.0)
-            }
-            _ => self.prediction.at(t),
-        }
-    }
-    fn anchor(&self) -> DVec2 {
-        self.prediction.anchor
-    }
-}
-
-/// What a plan routes: a sighted target (its index) or a contact matching none (its id).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Goal {
-    /// Target `j` of the sightings.
-    Target(usize),
-    /// A contact no prediction explains.
-    Contact(u32),
-}
-
-/// A goal with its motion, for the routing.
-#[derive(Debug, Clone)]
-enum Routed<'a> {
-    Target(Tracked<'a>),
-    Contact { pos: DVec2, vel: DVec2, seen: f64 },
-}
-
-impl Predict for Routed<'_> {
-    fn at(&self, t: f64) -> DVec2 {
-        match self {
-            Self::Target(k) => k.at(t),
-            Self::Contact { pos, vel, seen } => *pos + *vel * (t - *seen).max(0.0),
-        }
-    }
-    fn anchor(&self) -> DVec2 {
-        match self {
-            Self::Target(k) => k.anchor(),
-            Self::Contact { pos, .. } => *pos,
-        }
-    }
-}
-
-/// One holder's plan: the whole swarm's under global sharing, one UAV's view of it under limited
-/// communication.
-#[derive(Debug, Clone)]
-pub struct HolderPlan {
-    /// Each UAV's remaining goals, in order (under limited communication, as this UAV thinks).
-    pub routes: Vec<Vec<Goal>>,
-    /// Their planned capture steps.
-    pub planned: Vec<Vec<f64>>,
-    /// Plans made so far.
-    pub plans: u32,
-    /// What the last plan saw: the captured targets and the Searching UAVs.
-    captured_then: Vec<bool>,
-    searching_then: Vec<bool>,
-    /// Last position of each detected target, for its velocity.
-    last_seen: Vec<Option<(DVec2, u32)>>,
-    velocity: Vec<DVec2>,
-    /// Targets looked for where predicted and not found.
-    pub given_up: Vec<bool>,
-    /// Steps a UAV has spent near each target's prediction without detecting it.
-    near: Vec<u32>,
-    /// Contacts looked at again and not found there, and steps spent near each routed one.
-    ignored: Vec<u32>,
-    near_contact: Vec<(u32, u32)>,
-    /// The contacts routed by the last plan, and its step.
-    extras_then: Vec<u32>,
-    contact_plan: u32,
-}
-
-impl HolderPlan {
-    fn new(n_uav: usize, n_t: usize) -> Self {
-        Self {
-            routes: vec![Vec::new(); n_uav],
-            planned: vec![Vec::new(); n_uav],
-            plans: 0,
-            captured_then: vec![false; n_t],
-            searching_then: Vec::new(),
-            last_seen: vec![None; n_t],
-            velocity: vec![DVec2::ZERO; n_t],
-            given_up: vec![false; n_t],
-            near: vec![0; n_t],
-            ignored: Vec::new(),
-            near_contact: Vec::new(),
-            extras_then: Vec::new(),
-            contact_plan: 0,
-        }
     }
 }
 
@@ -352,100 +153,40 @@ pub fn looks_needed(p: &Params) -> u32 {
         .clamp(1.0, 60.0) as u32
 }
 
-/// A Searching UAV as a plan sees it.
-#[derive(Debug, Clone, Copy)]
-struct Flier {
-    index: usize,
-    start: UavStart,
+/// The UAVs as they are at step `k`: which are Searching, and those as the plans start them
+/// (under global sharing the swarm knows them all).
+struct Fleet {
+    searching: Vec<bool>,
+    fliers: Vec<Flier>,
 }
 
-/// What one holder knows of the targets at step `k`: per sighted target whether it is known to
-/// be captured and, if a contact is taken for it, where (position, velocity, step); and the
-/// contacts no prediction explains.
-struct Picture {
-    captured: Vec<bool>,
-    seen: Vec<Option<(DVec2, DVec2, f64)>>,
-    /// The contacts routed as goals of their own, in id order.
-    extras: Vec<Contact>,
-    surprise: bool,
-}
-
-impl Picture {
-    fn of(state: &TourState, plan: &mut HolderPlan, know: &Knowledge, p: &Params, k: u32) -> Self {
-        let n_t = state.predictions.len();
-        let mut captured = vec![false; n_t];
-        for c in &know.captures {
-            if let Some(x) = captured.get_mut(c.target as usize) {
+impl Fleet {
+    /// From the flying UAVs `(index, state)` in index order, of `n_uav`.
+    fn now(uavs: &[(usize, &Uav)], n_uav: usize, k: u32) -> Self {
+        let mut searching = vec![false; n_uav];
+        let mut fliers = Vec::new();
+        for &(i, u) in uavs {
+            if u.mode != UavMode::Searching {
+                continue;
+            }
+            if let Some(x) = searching.get_mut(i) {
                 *x = true;
             }
+            fliers.push(Flier {
+                index: i,
+                start: UavStart {
+                    pos: centre(u.cell),
+                    time: f64::from(k),
+                    budget: u.resource * BUDGET_SHARE,
+                },
+            });
         }
-        let mut seen: Vec<Option<(DVec2, DVec2, f64)>> = vec![None; n_t];
-        let mut surprise = false;
-        let mut extras = Vec::new();
-        let mut taken = vec![false; n_t];
-        for c in &know.contacts {
-            // A contact identified as target j (the paper's assumption (i)), else the nearest
-            // prediction whose gate holds it.
-            let j = match c.target {
-                Some(j) => Some(j as usize).filter(|&j| j < n_t),
-                None => {
-                    let q = c.predicted(k);
-                    (0..n_t)
-                        .filter(|&j| !captured[j] && !taken[j] && state.predictions[j].sighted)
-                        .map(|j| (j, state.predictions[j].at(f64::from(k)).distance(q)))
-                        .filter(|&(j, d)| d <= state.predictions[j].gate(p.r_uav))
-                        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-                        .map(|(j, _)| j)
-                }
-            };
-            let Some(j) = j else {
-                if !plan.ignored.contains(&c.id) {
-                    extras.push(c.clone());
-                }
-                continue;
-            };
-            if captured[j] {
-                continue;
-            }
-            taken[j] = true;
-            plan.given_up[j] = false;
-            if c.target.is_some() {
-                // Tracked every step: the velocity from successive positions.
-                if let Some((q, at)) = plan.last_seen[j]
-                    && at < k
-                {
-                    plan.velocity[j] = (c.pos - q) / f64::from(k - at);
-                }
-                plan.last_seen[j] = Some((c.pos, k));
-                seen[j] = Some((c.pos, plan.velocity[j], f64::from(k)));
-                if state.predictions[j].at(f64::from(k)).distance(c.pos) > SURPRISE
-                    && plan.routes.iter().flatten().any(|&r| r == Goal::Target(j))
-                {
-                    surprise = plan.velocity[j] != DVec2::ZERO;
-                }
-            } else {
-                let q = c.predicted(k);
-                plan.velocity[j] = c.vel;
-                seen[j] = Some((q, c.vel, f64::from(k)));
-                if state.predictions[j].at(f64::from(k)).distance(q) > SURPRISE
-                    && c.seen == k
-                    && plan.routes.iter().flatten().any(|&r| r == Goal::Target(j))
-                {
-                    surprise = c.vel != DVec2::ZERO;
-                }
-            }
-        }
-        Self {
-            captured,
-            seen,
-            extras,
-            surprise,
-        }
+        Self { searching, fliers }
     }
 }
 
-/// Plan, follow the plan, or search what is left, for every Searching UAV in index order.
-#[allow(clippy::too_many_arguments)]
+/// Plan, follow the plan, or search what is left, for every Searching UAV in index order; fly
+/// the Returning ones home.
 pub fn decide(
     mission: Res<Mission>,
     p: Res<Params>,
@@ -459,206 +200,54 @@ pub fn decide(
     let state = &mut *state;
     let order = order.entities();
     let flying = flying_in_order(order, |e| uavs.get(e).ok().map(|(id, u, _)| (id, u)));
-    let n_uav = p.uav_count as usize;
-    let searching: Vec<bool> = (0..n_uav)
-        .map(|i| {
-            order
-                .iter()
-                .filter_map(|&(_, e)| uavs.get(e).ok())
-                .any(|(id, u, _)| id.0 as usize == i && u.mode == UavMode::Searching)
-        })
-        .collect();
-    let home_cost = |q: DVec2| {
-        super::lawnmower::home_distance(&mission.prepared, q) * p.lambda_e
-            + p.switches.e_reserve
-            + 20.0
-    };
-    // The Searching UAVs as they are (under global sharing the swarm knows them all).
-    let truth: Vec<Flier> = order
+    let now: Vec<(usize, &Uav)> = order
         .iter()
         .filter_map(|&(_, e)| uavs.get(e).ok())
-        .filter(|(_, u, _)| u.mode == UavMode::Searching)
-        .map(|(id, u, _)| Flier {
-            index: id.0 as usize,
-            start: UavStart {
-                pos: centre(u.cell),
-                time: f64::from(k),
-                budget: u.resource * 0.97,
-            },
-        })
+        .map(|(id, u, _)| (id.0 as usize, u))
         .collect();
-    let per_uav = known.per_uav();
+    let fleet = Fleet::now(&now, p.uav_count as usize, k);
+    let home_cost = |q: DVec2| {
+        home_distance(&mission.prepared, q) * p.lambda_e + p.switches.e_reserve + HOME_SLACK
+    };
+    let goals = plan_holders(state, &known, &mission, &p, &fleet, &home_cost, k);
     let mut moves = MoveContext::new(&p, &mission, flying);
-    let mut goals: Vec<Option<(DVec2, bool)>> = vec![None; n_uav];
-    for h in 0..state.holders.len() {
-        // Under limited communication, holder h is UAV h: nothing to plan unless it searches.
-        if per_uav && !searching[h] {
-            continue;
-        }
-        let uav = h as u32;
-        let know = known.of(uav);
-        let mut plan = std::mem::replace(&mut state.holders[h], HolderPlan::new(0, 0));
-        let picture = Picture::of(state, &mut plan, know, &p, k);
-        // Who the plan flies: all the Searching UAVs, or this one and the others as last heard.
-        let (fliers, searching_seen) = if per_uav {
-            believed_fliers(&p, &mission, know, &truth, h, k)
-        } else {
-            (truth.clone(), searching.clone())
-        };
-        let replan = update_plan(
-            &mut state.courses,
-            &mut plan,
-            &picture,
-            &searching_seen,
-            (h, per_uav),
-            k,
-        );
-        let tracked: Vec<Tracked> = (0..state.predictions.len())
-            .map(|j| Tracked {
-                prediction: &state.predictions[j],
-                seen: picture.seen[j],
-            })
-            .collect();
-        let nav = &state.nav;
-        let detour = |a: DVec2, b: DVec2| nav.wide.detour_estimate(a, b);
-        if replan {
-            let courses = &mut state.courses;
-            solve(
-                &mut plan,
-                courses,
-                &picture,
-                &tracked,
-                &fliers,
-                &p,
-                (&detour, &home_cost),
-            );
-            plan.contact_plan = k;
-        }
-        // The goal of each UAV this holder flies.
-        for f in &truth {
-            let i = f.index;
-            if per_uav && i != h {
-                continue;
-            }
-            let here = f.start.pos;
-            // Goals inside an obstacle's margin are looked at from its edge.
-            goals[i] = plan.routes[i]
-                .first()
-                .map(|&g| {
-                    let (seen, routed) = match g {
-                        Goal::Target(j) => (picture.seen[j], Routed::Target(tracked[j].clone())),
-                        Goal::Contact(id) => {
-                            let c = picture.extras.iter().find(|c| c.id == id);
-                            let seen = c.map(|c| (c.predicted(k), c.vel, f64::from(k)));
-                            let (pos, vel) = seen.map_or((here, DVec2::ZERO), |s| (s.0, s.1));
-                            let r = Routed::Contact {
-                                pos,
-                                vel,
-                                seen: f64::from(k),
-                            };
-                            (seen, r)
-                        }
-                    };
-                    match seen {
-                        // Detected within R_uav: the contact's position, led by its motion.
-                        Some((pos, vel, _)) if pos.distance(here) <= p.r_uav => {
-                            let lead =
-                                (super::navigate::steps_between(here, pos) - p.r_atk).max(0.0);
-                            (pos + vel * lead, true)
-                        }
-                        _ => {
-                            let problem = Problem {
-                                targets: std::slice::from_ref(&routed),
-                                uavs: &[],
-                                reach: p.r_atk - 1.5,
-                                detour: &detour,
-                                home_cost: &home_cost,
-                            };
-                            (problem.leg(here, f64::from(k), 0, 0.0).pos, false)
-                        }
-                    }
-                })
-                .map(|(pos, near)| (nav.tight.outside(pos), near));
-            look_again(
-                &mut plan,
-                &picture,
-                i,
-                here,
-                state.looks,
-                &state.predictions,
-                &p,
-                k,
-            );
-        }
-        state.holders[h] = plan;
-    }
-    let nav = &state.nav;
     let mut free_targets = Vec::new();
     for &(_, e) in order {
         let Ok((id, uav, mut steer)) = uavs.get_mut(e) else {
             continue;
         };
-        if uav.mode == UavMode::Returning {
-            // Attracted by the contacts it knows of: under the paper's sensor, every uncaptured
-            // target within R_uav of a flying UAV, as the core's return sees them.
-            super::common::contact_positions(known.contacts(id.0), k, &mut free_targets);
-            // The core's return, but seeing where the UAVs before it will be.
-            let (next, kind) = crate::systems::return_home::return_move(
-                &mission,
-                &p,
-                &mut moves,
-                id.0,
-                uav,
-                &mut steer,
-                &free_targets,
-            );
-            moves.commit(id.0, uav.cell + next);
-            steer.next = Some(next);
-            steer.kind = kind;
-            continue;
-        }
-        if uav.mode != UavMode::Searching {
-            continue;
-        }
         let i = id.0 as usize;
-        let here = centre(uav.cell);
-        let candidates = moves.candidates(id.0, uav);
-        let (next, kind) = match candidates {
-            CandidateSet::Fallback(d) => (d, DecisionKind::Fallback),
-            CandidateSet::Options(opts) => match goals[i] {
-                Some((g, _)) => {
-                    let dir = state.courses[i]
-                        .direction(nav, here, g, k, 10.0)
-                        .unwrap_or_else(|| DVec2::from_angle(uav.heading));
+        let (next, kind) = match uav.mode {
+            UavMode::Returning => {
+                // Attracted by the contacts it knows of: under the paper's sensor, every
+                // uncaptured target within R_uav of a flying UAV, as the core's return sees them.
+                contact_positions(known.contacts(id.0), k, &mut free_targets);
+                // The core's return, but seeing where the UAVs before it will be.
+                crate::systems::return_home::return_move(
+                    &mission,
+                    &p,
+                    &mut moves,
+                    id.0,
+                    uav,
+                    &mut steer,
+                    &free_targets,
+                )
+            }
+            UavMode::Searching => match (moves.candidates(id.0, uav), goals[i]) {
+                (CandidateSet::Fallback(d), _) => (d, DecisionKind::Fallback),
+                (CandidateSet::Options(opts), Some(g)) => {
+                    let course = &mut state.courses[i];
                     (
-                        super::common::towards(&opts, dir, uav.heading),
+                        towards_goal(course, &state.nav, uav, g, &opts, k),
                         DecisionKind::Planned,
                     )
                 }
-                // No target left: the greedy search of the mass that is left, the APF
-                // keeping it off obstacles and other UAVs.
-                None => {
+                (CandidateSet::Options(opts), None) => {
                     steer.force = moves.chase_force(uav.cell, &[]);
-                    if steer.force.length() > super::aco_apf::FORCE_EPS {
-                        (
-                            apf_choice(&opts, steer.force, uav.heading),
-                            DecisionKind::Apf,
-                        )
-                    } else {
-                        (
-                            super::greedy::best_move(
-                                known.prob(id.0),
-                                &crescents,
-                                &p,
-                                uav.cell,
-                                &opts,
-                                p.horizon,
-                            ),
-                            DecisionKind::Planned,
-                        )
-                    }
+                    search_left(steer.force, &opts, uav, known.prob(id.0), &crescents, &p)
                 }
             },
+            _ => continue,
         };
         moves.commit(id.0, uav.cell + next);
         steer.next = Some(next);
@@ -666,234 +255,219 @@ pub fn decide(
     }
 }
 
-/// Under limited communication, the Searching UAVs as holder `h` believes them: itself as it is,
-/// the others where it last heard they were (or, never heard of, at their airports once launched),
-/// their resources less the steps since.
-fn believed_fliers(
-    p: &Params,
+/// Every holder's plan kept or made anew at step `k`, and the point each Searching UAV flies to
+/// next (`None` with no goal left), from its own holder's plan.
+fn plan_holders(
+    state: &mut TourState,
+    known: &Known,
     mission: &Mission,
-    know: &Knowledge,
-    truth: &[Flier],
-    h: usize,
+    p: &Params,
+    fleet: &Fleet,
+    home_cost: HomeCost<'_>,
     k: u32,
-) -> (Vec<Flier>, Vec<bool>) {
-    let n = p.uav_count as usize;
-    let airports = &mission.prepared.world.airports;
-    let mut out = Vec::with_capacity(n);
-    let mut searching = vec![false; n];
-    for m in 0..n {
-        if m == h {
-            if let Some(f) = truth.iter().find(|f| f.index == h) {
-                out.push(*f);
-                searching[m] = true;
-            }
+) -> Vec<Option<DVec2>> {
+    let TourState {
+        predictions,
+        holders,
+        courses,
+        nav,
+        looks,
+    } = state;
+    let detour = |a: DVec2, b: DVec2| nav.wide.detour_estimate(a, b);
+    let legs = Legs::new(p, &detour, home_cost);
+    let mut goals = vec![None; p.uav_count as usize];
+    for (h, plan) in holders.iter_mut().enumerate() {
+        // Under limited communication holder h is UAV h: nothing to plan unless it searches.
+        let own = known.per_uav().then_some(h);
+        if own.is_some() && !fleet.searching[h] {
             continue;
         }
-        let (pos, budget, on) = match know.peers.get(m).copied().flatten() {
-            Some(peer) => (
-                peer.pos,
-                peer.resource - f64::from(k - peer.step),
-                peer.searching,
-            ),
-            None => {
-                let launch = (m / airports.len()) as u32 * p.takeoff_interval;
-                (
-                    airports[m % airports.len()],
-                    p.resource - f64::from(k.saturating_sub(launch)),
-                    k >= launch,
-                )
+        let know = known.of(h as u32);
+        let picture = Picture::of(predictions, plan, know, p.r_uav, k);
+        // Who the plan flies: all the Searching UAVs, or this one and the others as last heard.
+        let (fliers, searching) = match own {
+            Some(h) => {
+                let me = fleet.fliers.iter().find(|f| f.index == h).copied();
+                believed_fliers(p, mission, know, me, h, k)
             }
+            None => (fleet.fliers.clone(), fleet.searching.clone()),
         };
-        if on && budget > 0.0 {
-            searching[m] = true;
-            out.push(Flier {
-                index: m,
-                start: UavStart {
-                    pos,
-                    time: f64::from(k),
-                    budget: budget * 0.97,
-                },
-            });
+        let tracked: Vec<Tracked> = predictions
+            .iter()
+            .zip(&picture.seen)
+            .map(|(prediction, &seen)| Tracked { prediction, seen })
+            .collect();
+        if update_plan(courses, plan, &picture, &searching, own, k) {
+            solve(plan, courses, &picture, &tracked, &fliers, &legs, k);
         }
-    }
-    (out, searching)
-}
-
-/// Whether holder `h`'s plan must be made anew; moves routes on for the captures it expected.
-fn update_plan(
-    courses: &mut [Course],
-    plan: &mut HolderPlan,
-    picture: &Picture,
-    searching: &[bool],
-    (h, per_uav): (usize, bool),
-    k: u32,
-) -> bool {
-    // A capture the plan expected (the next target of a route, near its planned step) only
-    // moves that route on; anything else (a capture by another UAV or far off its time, a UAV
-    // with targets left turning home, a detected target far from its prediction) plans anew.
-    let mut replan = plan.plans == 0 || (picture.surprise && k.is_multiple_of(25));
-    for (j, &now) in picture.captured.iter().enumerate() {
-        if now && !plan.captured_then[j] {
-            let expected = (0..plan.routes.len()).find(|&i| {
-                plan.routes[i].first() == Some(&Goal::Target(j))
-                    && plan.planned[i]
-                        .first()
-                        .is_some_and(|&t| (t - f64::from(k)).abs() <= LATE)
-            });
-            match expected {
-                Some(i) => {
-                    plan.routes[i].remove(0);
-                    plan.planned[i].remove(0);
-                    // Only the UAV's own holder steers it.
-                    if !per_uav || i == h {
-                        courses[i].reset();
-                    }
-                }
-                None => replan = true,
+        for f in &fleet.fliers {
+            let (i, here) = (f.index, f.start.pos);
+            if own.is_some_and(|h| h != i) {
+                continue;
             }
-            plan.captured_then[j] = true;
+            // Goals inside an obstacle's margin are looked at from its edge.
+            goals[i] = plan.next(i).map(|g| {
+                nav.tight
+                    .outside(aim(g, &picture, &tracked, here, &legs, p, k))
+            });
+            look_again(plan, &picture, (i, here), predictions, (*looks, p.r_uav), k);
         }
     }
-    for (i, &now) in searching.iter().enumerate() {
-        if !now
-            && plan.searching_then.get(i).copied().unwrap_or(false)
-            && !plan.routes[i].is_empty()
-        {
-            replan = true;
-        }
-        if !now {
-            plan.routes[i].clear();
-        }
-    }
-    plan.searching_then = searching.to_vec();
-    // Contacts: a new one to look at, or a routed one gone (dropped, captured, matched).
-    let extras: Vec<u32> = picture.extras.iter().map(|c| c.id).collect();
-    if extras != plan.extras_then && k >= plan.contact_plan + CONTACT_REPLAN {
-        replan = true;
-    }
-    let routed_gone = plan.routes.iter().flatten().any(|g| match g {
-        Goal::Contact(id) => !extras.contains(id),
-        Goal::Target(j) => plan.given_up[*j] || picture.captured[*j],
-    });
-    replan || routed_gone
+    goals
 }
 
-/// The cost of flying between two points (around the obstacles).
-type Detour<'a> = &'a dyn Fn(DVec2, DVec2) -> f64;
-/// The cost of flying home from a point.
-type HomeCost<'a> = &'a dyn Fn(DVec2) -> f64;
-
-/// Route the fliers through the open goals.
-fn solve(
-    plan: &mut HolderPlan,
-    courses: &mut [Course],
+/// Where a UAV at `here` flies at step `k` for `goal`: once within R_uav of the contact taken
+/// for it, the contact's position led by its motion over the steps it needs to come within
+/// R_atk; before that, the interception point of a leg to the goal.
+fn aim(
+    goal: Goal,
     picture: &Picture,
     tracked: &[Tracked],
-    fliers: &[Flier],
-    p: &Params,
-    (detour, home_cost): (Detour<'_>, HomeCost<'_>),
-) {
-    // The targets to route: uncaptured, not given up, and known from a sighting or a detection;
-    // then the contacts no prediction explains.
-    let mut open: Vec<Goal> = (0..tracked.len())
-        .filter(|&j| {
-            !picture.captured[j]
-                && !plan.given_up[j]
-                && (tracked[j].prediction.sighted || picture.seen[j].is_some())
-        })
-        .map(Goal::Target)
-        .collect();
-    open.extend(picture.extras.iter().map(|c| Goal::Contact(c.id)));
-    let sub: Vec<Routed> = open
-        .iter()
-        .map(|g| match *g {
-            Goal::Target(j) => Routed::Target(tracked[j].clone()),
-            Goal::Contact(id) => {
-                let c = picture
-                    .extras
-                    .iter()
-                    .find(|c| c.id == id)
-                    .expect("an extra");
-                Routed::Contact {
-                    pos: c.pos,
-                    vel: c.vel,
-                    seen: f64::from(c.seen),
-                }
-            }
-        })
-        .collect();
-    let starts: Vec<UavStart> = fliers.iter().map(|f| f.start).collect();
-    let result: Plan = Problem {
-        targets: &sub,
-        uavs: &starts,
-        reach: p.r_atk - 1.5,
-        detour,
-        home_cost,
-    }
-    .solve();
-    for r in plan.routes.iter_mut() {
-        r.clear();
-    }
-    for (f, (route, times)) in fliers.iter().zip(result.routes.iter().zip(&result.times)) {
-        let new: Vec<Goal> = route.iter().map(|&r| open[r]).collect();
-        if plan.routes[f.index].first() != new.first() {
-            courses[f.index].reset();
-        }
-        plan.routes[f.index] = new;
-        plan.planned[f.index] = times.clone();
-    }
-    plan.extras_then = picture.extras.iter().map(|c| c.id).collect();
-    plan.plans += 1;
-}
-
-/// UAV `i` near its next goal's predicted position with nothing detected there: after the looks
-/// the assumed sensor needs, the goal is given up (a target) or ignored (a contact).
-#[allow(clippy::too_many_arguments)]
-fn look_again(
-    plan: &mut HolderPlan,
-    picture: &Picture,
-    i: usize,
     here: DVec2,
-    looks: u32,
-    predictions: &[Prediction],
+    legs: &Legs,
     p: &Params,
     k: u32,
-) {
-    match plan.routes[i].first().copied() {
-        Some(Goal::Target(j))
-            if picture.seen[j].is_none()
-                && predictions[j].at(f64::from(k)).distance(here) <= p.r_uav / 2.0 =>
-        {
-            plan.near[j] += 1;
-            if plan.near[j] >= looks {
-                plan.given_up[j] = true;
-                plan.near[j] = 0;
-            }
+) -> DVec2 {
+    let now = f64::from(k);
+    let (seen, routed) = match goal {
+        Goal::Target(j) => (picture.seen[j], Routed::Target(tracked[j].clone())),
+        Goal::Contact(id) => {
+            // Where the contact is now; without it (gone this step), where the UAV is.
+            let seen = picture.extra(id).map(|c| Seen {
+                pos: c.predicted(k),
+                vel: c.vel,
+                step: now,
+            });
+            let at = seen.unwrap_or(Seen {
+                pos: here,
+                vel: DVec2::ZERO,
+                step: now,
+            });
+            (seen, Routed::Contact(at))
         }
-        Some(Goal::Contact(id)) => {
-            let Some(c) = picture.extras.iter().find(|c| c.id == id) else {
-                return;
-            };
-            if c.seen == k {
-                plan.near_contact.retain(|x| x.0 != id);
-                return;
-            }
-            if c.predicted(k).distance(here) <= p.r_uav / 2.0 {
-                let n = match plan.near_contact.iter_mut().find(|x| x.0 == id) {
-                    Some(x) => {
-                        x.1 += 1;
-                        x.1
-                    }
-                    None => {
-                        plan.near_contact.push((id, 1));
-                        1
-                    }
-                };
-                if n >= looks {
-                    plan.ignored.push(id);
-                }
-            }
+    };
+    match seen {
+        Some(s) if s.pos.distance(here) <= p.r_uav => {
+            let lead = (steps_between(here, s.pos) - p.r_atk).max(0.0);
+            s.pos + s.vel * lead
         }
-        _ => {}
+        _ => {
+            let routed = std::slice::from_ref(&routed);
+            legs.problem(routed, &[]).leg(here, now, 0, 0.0).pos
+        }
+    }
+}
+
+/// Towards goal `g` along the UAV's course round the obstacles (straight on at the goal).
+fn towards_goal(
+    course: &mut Course,
+    nav: &Navigator,
+    uav: &Uav,
+    g: DVec2,
+    options: &[IVec2],
+    k: u32,
+) -> IVec2 {
+    let dir = course
+        .direction(nav, centre(uav.cell), g, k, COURSE_REPLAN)
+        .unwrap_or_else(|| DVec2::from_angle(uav.heading));
+    towards(options, dir, uav.heading)
+}
+
+/// No target left: the APF when a force acts (keeping the UAV off obstacles and other UAVs),
+/// else the greedy look-ahead over the mass that is left.
+fn search_left(
+    force: DVec2,
+    options: &[IVec2],
+    uav: &Uav,
+    prob: &ProbabilityMap,
+    crescents: &Crescents,
+    p: &Params,
+) -> (IVec2, DecisionKind) {
+    if force.length() > FORCE_EPS {
+        (apf_choice(options, force, uav.heading), DecisionKind::Apf)
+    } else {
+        let d = best_move(prob, crescents, p, uav.cell, options, p.horizon);
+        (d, DecisionKind::Planned)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::predict::tests::{circle, sightings};
+    use super::*;
+    use crate::scenario::{Detection, Scenario};
+
+    fn params() -> Params {
+        Params::from_scenario(&Scenario::default())
+    }
+
+    #[test]
+    fn a_uav_at_an_orbits_centre_aims_where_the_target_will_be_when_it_gets_there() {
+        // The target circles (100, 100) at radius 40 and 0.01 rad a step, crossing the x axis
+        // at step 40; the UAV waits at the centre at step 0. With R_atk = 5 the legs aim within
+        // 3.5 cells: at step 36 the target is 40 cos(0.04) = 39.968 steps away, 36.47 > 36 to
+        // come within reach; at step 37, 40 cos(0.03) = 39.982, 36.48 <= 37. So step 37.
+        let p = params();
+        assert_eq!(p.r_atk, 5.0);
+        let o = circle();
+        let prediction = Prediction::new(&sightings(&o), DVec2::splat(1000.0));
+        let tracked = [Tracked {
+            prediction: &prediction,
+            seen: None,
+        }];
+        let (none, home) = (|_: DVec2, _: DVec2| 0.0, |_: DVec2| 0.0);
+        let legs = Legs::new(&p, &none, &home);
+        let here = o.centre;
+        let leg = legs.problem(&tracked, &[]).leg(here, 0.0, 0, 0.0);
+        assert_eq!(leg.time, 37.0);
+        let picture = Picture {
+            captured: vec![false],
+            seen: vec![None],
+            extras: Vec::new(),
+            surprise: false,
+        };
+        let goal = aim(Goal::Target(0), &picture, &tracked, here, &legs, &p, 0);
+        let expect = o.centre + 40.0 * DVec2::new(libm::cos(-0.03), libm::sin(-0.03));
+        assert!(goal.distance(expect) < 4e-3, "{goal} vs {expect}");
+    }
+
+    #[test]
+    fn within_r_uav_of_its_contact_a_uav_aims_at_the_contact_led_by_its_motion() {
+        // 30 cells off, moving at (0, 0.5): 25 steps to come within R_atk = 5, so 12.5 ahead.
+        let p = params();
+        let o = circle();
+        let prediction = Prediction::new(&sightings(&o), DVec2::splat(1000.0));
+        let seen = Seen {
+            pos: DVec2::new(130.0, 100.0),
+            vel: DVec2::new(0.0, 0.5),
+            step: 0.0,
+        };
+        let tracked = [Tracked {
+            prediction: &prediction,
+            seen: Some(seen),
+        }];
+        let picture = Picture {
+            captured: vec![false],
+            seen: vec![Some(seen)],
+            extras: Vec::new(),
+            surprise: false,
+        };
+        let (none, home) = (|_: DVec2, _: DVec2| 0.0, |_: DVec2| 0.0);
+        let legs = Legs::new(&p, &none, &home);
+        let here = DVec2::new(100.0, 100.0);
+        let goal = aim(Goal::Target(0), &picture, &tracked, here, &legs, &p, 0);
+        assert_eq!(goal, DVec2::new(130.0, 112.5));
+    }
+
+    #[test]
+    fn the_looks_are_what_the_assumed_sensor_needs_to_be_95_percent_sure() {
+        let mut p = params();
+        p.assumed_detection = Detection::Certain;
+        assert_eq!(looks_needed(&p), 1, "a certain sensor looks once");
+        // (1 - pd)^n <= 0.05: 0.5^5 = 0.031 (0.5^4 = 0.0625); 0.3^3 = 0.027 (0.3^2 = 0.09).
+        for (pd, looks) in [(0.5, 5), (0.7, 3), (0.0, 60), (0.01, 60)] {
+            p.assumed_detection = Detection::Constant(pd);
+            assert_eq!(looks_needed(&p), looks, "pd = {pd}");
+        }
     }
 }

@@ -11,7 +11,7 @@
 //! targets (each UAV's best order of every subset, then the best split of the targets between
 //! the UAVs); by cheapest insertion beyond.
 
-use super::super::navigate::steps_between;
+use crate::planners::distance::{octile, steps_between};
 use glam::DVec2;
 
 /// Up to this many targets the plan is exact (2^n subsets per UAV).
@@ -335,13 +335,6 @@ impl<P: Predict> Problem<'_, P> {
     }
 }
 
-/// Octile length: the resource a UAV spends between two points in open space.
-pub fn octile(a: DVec2, b: DVec2) -> f64 {
-    let d = (a - b).abs();
-    let (mx, mn) = (d.x.max(d.y), d.x.min(d.y));
-    mx + (std::f64::consts::SQRT_2 - 1.0) * mn
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -448,6 +441,31 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn one_uav_takes_the_short_side_first_not_the_nearest_target() {
+        // From 0, targets at 10, -15 and 40 on a line. Nearest first (10, -15, 40) ends at
+        // 10 + 25 + 55 = 90; the short side first (-15, then 10 and 40 on the way) at
+        // 15 + 25 + 30 = 70, the best of the six orders.
+        let t: Vec<Still> = [10.0, -15.0, 40.0]
+            .iter()
+            .map(|&x| Still(DVec2::new(x, 0.0)))
+            .collect();
+        let u = [UavStart {
+            pos: DVec2::ZERO,
+            time: 0.0,
+            budget: 1e9,
+        }];
+        let p = problem(&t, &u);
+        assert_eq!(p.simulate(0, &[0, 1, 2]).unwrap(), vec![10.0, 35.0, 90.0]);
+        let plan = p.solve();
+        assert_eq!(plan.routes, vec![vec![1, 0, 2]]);
+        assert_eq!(plan.times, vec![vec![15.0, 40.0, 70.0]]);
+        // Cheapest insertion (beyond EXACT_MAX) does not: it takes 10, then -15 (35 before
+        // 40), then 40 after them, the nearest-first order: why the plan is exact up to
+        // EXACT_MAX.
+        assert_eq!(p.insertion().routes, vec![vec![0, 1, 2]]);
     }
 
     #[test]
