@@ -169,7 +169,7 @@ pub fn run_step(world: &mut World) {
         return;
     }
     if let Some(mut c) = world.get_resource_mut::<SimulationControl>()
-        && (c.paused || !(c.speed > 0.0))
+        && (c.paused || c.speed.is_nan() || c.speed <= 0.0)
     {
         if c.pending_steps == 0 {
             return;

@@ -114,7 +114,11 @@ fn attack_move(a: Attack, uav: &Uav, obstacles: &[Obstacle], w: f64, h: f64) -> 
         }
         Attack::Jump => Some(at_zone * 3),
         Attack::Huge => Some(IVec2::new(i32::MAX, i32::MIN)),
-        Attack::Nan => Some(IVec2::new(f64::NAN as i32, (f64::NAN * 3.0) as i32)),
+        Attack::Nan => {
+            // A direction computed as 0 / 0, cast to a move.
+            let nan = (here.x.floor() - uav.cell.x as f64) / (here.y.floor() - uav.cell.y as f64);
+            Some(IVec2::new(nan as i32, (nan * 3.0) as i32))
+        }
         Attack::Nothing => None,
     }
 }

@@ -17,7 +17,8 @@ fn small() -> Scenario {
 /// plugin group does, and nothing panics.
 #[test]
 fn prepared_world_runs_the_validator() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut Scenario)>)> = vec![
+    type Break = Box<dyn Fn(&mut Scenario)>;
+    let cases: Vec<(&str, Break)> = vec![
         ("uavs.count", Box::new(|s| s.uavs.count = 0)),
         ("uavs.resource", Box::new(|s| s.uavs.resource = f64::NAN)),
         ("uavs.phi_max", Box::new(|s| s.uavs.phi_max = f64::NAN)),

@@ -281,7 +281,7 @@ pub enum BatchError {
         /// Its seed.
         seed: u64,
         /// Why.
-        source: crate::prepared::SetupError,
+        source: Box<crate::prepared::SetupError>,
     },
     /// Thread pool.
     #[error("cannot start {0} worker threads")]
@@ -405,7 +405,7 @@ pub fn run_batch_with(
                 return Err(BatchError::Generate {
                     world: w,
                     seed: world.seed,
-                    source,
+                    source: Box::new(source),
                 });
             }
         };

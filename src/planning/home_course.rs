@@ -25,6 +25,9 @@ pub const HORIZON: f64 = 32.0;
 /// Fixed-point scale of path lengths in the queue.
 const SCALE: f64 = 1024.0;
 
+/// A queued state: (f, g longest first, x, y, heading index, first move index).
+type Entry = (u64, Reverse<u64>, i32, i32, u8, u8);
+
 /// Where the UAV lands and how the course is scored.
 pub struct HomeQuery<'a> {
     /// The kernel (its Returning states).
@@ -53,7 +56,7 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
     // (f, longest g first, x, y, heading, first move index): among states of equal f the one
     // farthest along goes first (on an open grid many courses tie, and this follows one of them
     // instead of widening over all), then the state, so the course is the same on every machine.
-    let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, i32, i32, u8, u8)>> = BinaryHeap::new();
+    let mut open: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
     let mut best: HashMap<(i32, i32, u8), u64, BuildStateHasher> = HashMap::default();
     let horizon = (HORIZON * SCALE) as u64;
     for (j, &d) in NEIGHBOURS.iter().enumerate() {

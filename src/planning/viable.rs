@@ -418,9 +418,9 @@ mod tests {
         for y in 0..40 {
             for x in 0..60 {
                 let c = IVec2::new(x, y);
-                for hd in 0..8 {
+                for (hd, t) in turns.iter().enumerate() {
                     let has_successor = (0..8).any(|j| {
-                        turns[hd] >> j & 1 == 1 && v.headings(c + NEIGHBOURS[j]) >> j & 1 == 1
+                        t >> j & 1 == 1 && v.headings(c + NEIGHBOURS[j]) >> j & 1 == 1
                     });
                     let alive = v.headings(c) >> hd & 1 == 1;
                     if alive {
