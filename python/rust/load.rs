@@ -33,6 +33,12 @@ pub fn scenario(
 ) -> PyResult<Scenario> {
     let mut overrides = Override::sets(sets).map_err(value_error)?;
     // Labelled as the command line labels them, so that its messages are the CLI's.
+    if let Some(m) = method {
+        swarmsearch::methods::check_method_flag("--method", m).map_err(value_error)?;
+    }
+    if let Some(p) = planner {
+        swarmsearch::methods::check_planner_flag("--planner", p).map_err(value_error)?;
+    }
     overrides.extend(Override::method_flags(method, planner).map_err(value_error)?);
     if let Some(s) = seed {
         overrides.push(Override::flag("--seed", "seed", &s.to_string()));

@@ -3,56 +3,17 @@
 //! is "a seed is an integer from 0 to ...", not clap's "to pass '-1' as a value, use '-- -1'".
 
 use super::Failure;
-use swarmsearch::scenario::nearest;
-
-/// The priors and planners a name may take.
-fn priors() -> Vec<&'static str> {
-    swarmsearch::methods::PRIORS
-        .iter()
-        .map(|m| m.name())
-        .collect()
-}
-
-fn planners() -> Vec<&'static str> {
-    let mut v: Vec<&str> = swarmsearch::planners::PLANNERS
-        .iter()
-        .map(|p| p.name())
-        .collect();
-    v.push(swarmsearch::planners::EXTERNAL);
-    v
-}
 
 /// `flag NAME`: a method (`prior` or `prior+planner`) whose parts are known, or an error
-/// naming the part that is not, what is valid, and the nearest valid name.
+/// naming the part that is not, what is valid, and the nearest valid name
+/// ([`swarmsearch::methods::check_method_flag`], which the Python package shares).
 pub fn check_method(flag: &str, name: &str) -> Result<(), Failure> {
-    let (prior, planner) = match name.split_once('+') {
-        Some((a, b)) => (a.trim(), Some(b.trim())),
-        None => (name.trim(), None),
-    };
-    check(flag, name, "prior", prior, &priors())?;
-    if let Some(p) = planner {
-        check(flag, name, "planner", p, &planners())?;
-    }
-    Ok(())
+    swarmsearch::methods::check_method_flag(flag, name).map_err(Failure::Input)
 }
 
 /// `--planner NAME`: a known planner.
 pub fn check_planner(flag: &str, name: &str) -> Result<(), Failure> {
-    check(flag, name, "planner", name.trim(), &planners())
-}
-
-fn check(flag: &str, given: &str, what: &str, part: &str, valid: &[&str]) -> Result<(), Failure> {
-    if valid.contains(&part) {
-        return Ok(());
-    }
-    let hint = nearest(part, valid.iter().copied())
-        .map(|n| format!("; did you mean {n:?}?"))
-        .unwrap_or_default();
-    Err(Failure::Input(format!(
-        "{flag} {given}: unknown {what} {part:?}{hint} (valid {what}s: {}; a method is a prior \
-         or prior+planner, e.g. uniform+lawnmower)",
-        valid.join(", ")
-    )))
+    swarmsearch::methods::check_planner_flag(flag, name).map_err(Failure::Input)
 }
 
 /// `flag TEXT` as a seed: a whole number from 0 to 2^64 - 1.

@@ -135,3 +135,51 @@ pub fn names() -> String {
         .collect::<Vec<_>>()
         .join(", ")
 }
+
+fn planner_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = crate::planners::PLANNERS.iter().map(|p| p.name()).collect();
+    v.push(crate::planners::EXTERNAL);
+    v
+}
+
+/// A method named by a flag (`--method NAME`, or Python's `method=`): its prior and planner are
+/// known, or the message names the part that is not, what is valid, and the nearest valid name
+/// (`--method tmp` is "did you mean \"tpm\"?"). The command line and the Python package say the
+/// same.
+pub fn check_method_flag(flag: &str, name: &str) -> Result<(), String> {
+    let (prior, planner) = match name.split_once('+') {
+        Some((a, b)) => (a.trim(), Some(b.trim())),
+        None => (name.trim(), None),
+    };
+    let priors: Vec<&str> = PRIORS.iter().map(|m| m.name()).collect();
+    check_name(flag, name, "prior", prior, &priors)?;
+    if let Some(p) = planner {
+        check_name(flag, name, "planner", p, &planner_names())?;
+    }
+    Ok(())
+}
+
+/// A planner named by a flag (`--planner NAME`, Python's `planner=`), as [`check_method_flag`].
+pub fn check_planner_flag(flag: &str, name: &str) -> Result<(), String> {
+    check_name(flag, name, "planner", name.trim(), &planner_names())
+}
+
+fn check_name(
+    flag: &str,
+    given: &str,
+    what: &str,
+    part: &str,
+    valid: &[&str],
+) -> Result<(), String> {
+    if valid.contains(&part) {
+        return Ok(());
+    }
+    let hint = crate::scenario::nearest(part, valid.iter().copied())
+        .map(|n| format!("; did you mean {n:?}?"))
+        .unwrap_or_default();
+    Err(format!(
+        "{flag} {given}: unknown {what} {part:?}{hint} (valid {what}s: {}; a method is a prior \
+         or prior+planner, e.g. uniform+lawnmower)",
+        valid.join(", ")
+    ))
+}

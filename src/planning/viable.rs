@@ -419,9 +419,8 @@ mod tests {
             for x in 0..60 {
                 let c = IVec2::new(x, y);
                 for (hd, t) in turns.iter().enumerate() {
-                    let has_successor = (0..8).any(|j| {
-                        t >> j & 1 == 1 && v.headings(c + NEIGHBOURS[j]) >> j & 1 == 1
-                    });
+                    let has_successor = (0..8)
+                        .any(|j| t >> j & 1 == 1 && v.headings(c + NEIGHBOURS[j]) >> j & 1 == 1);
                     let alive = v.headings(c) >> hd & 1 == 1;
                     if alive {
                         assert!(has_successor, "{c} heading {hd} alive without a way on");
