@@ -4,7 +4,7 @@
 //! zone. (The paper's world scaled to 300 x 300 cells so that a case runs in milliseconds.)
 //!
 //! Separation between UAVs and UAVs lost for lack of resource are not asserted here: on these
-//! worlds they are not yet zero for every planner (docs/PLANNERS.md, "The guarantee", gives the
+//! worlds they are not yet zero for every planner (docs/EMBEDDING.md, "The guarantee", gives the
 //! counts measured on these 24 cases).
 
 use proptest::prelude::*;

@@ -13,7 +13,10 @@ use rayon::prelude::*;
 use super::heatmap::{self, Scale};
 use super::load::{RunData, TrackRow};
 
-/// Log of the sensing factor 1 - lambda_p (1 - d^4 / r^4) for integer cell offsets.
+/// Log of the search update's factor for integer cell offsets: 1 - pd(d) of the swarm's
+/// assumed detection model, computed by the model's own formula
+/// ([`crate::maps::kernel::search_factor`] for the paper's quartic update, else
+/// `1 - Detection::pd`): the replay fades the map the swarm held.
 pub struct Kernel {
     r: i64,
     w: usize,
@@ -21,8 +24,16 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// The kernel of a sensor of radius `r_uav` (cells) and detection probability `lambda_p`.
+    /// The kernel of a sensor of radius `r_uav` (cells) and the paper's update with detection
+    /// probability `lambda_p` (eq. 9's quartic form).
     pub fn new(r_uav: f64, lambda_p: f64) -> Self {
+        Self::with_detection(r_uav, &crate::scenario::Detection::Quartic(lambda_p))
+    }
+
+    /// The kernel of a sensor of radius `r_uav` whose look that finds nothing updates P by
+    /// 1 - pd(d) of `assumed` (the scenario's `sensing.assumed_detection`).
+    pub fn with_detection(r_uav: f64, assumed: &crate::scenario::Detection) -> Self {
+        use crate::scenario::Detection;
         let r = r_uav.floor() as i64;
         let w = (2 * r + 1) as usize;
         let mut ln = vec![0.0; w * w];
@@ -30,13 +41,30 @@ impl Kernel {
             for dx in -r..=r {
                 let d2 = (dx * dx + dy * dy) as f64;
                 if d2 <= r_uav * r_uav {
-                    let q = d2 * d2 / r_uav.powi(4);
-                    ln[((dy + r) as usize) * w + (dx + r) as usize] =
-                        (1.0 - lambda_p * (1.0 - q)).ln() as f32;
+                    let d = d2.sqrt();
+                    let factor = match *assumed {
+                        Detection::Quartic(l) => crate::maps::kernel::search_factor(l, d, r_uav),
+                        other => 1.0 - other.pd(d, r_uav),
+                    };
+                    ln[((dy + r) as usize) * w + (dx + r) as usize] = libm::log(factor) as f32;
                 }
             }
         }
         Self { r, w, ln }
+    }
+
+    /// The kernel of `run`: its scenario's assumed detection (from `summary.json`), else the
+    /// paper's update with the world's lambda_p.
+    pub fn of_run(run: &RunData) -> Self {
+        let assumed = run
+            .summary
+            .get("scenario")
+            .and_then(|s| serde_json::from_value::<crate::scenario::Scenario>(s.clone()).ok())
+            .map(|s| crate::scenario::Params::from_scenario(&s).assumed_detection);
+        match assumed {
+            Some(d) => Self::with_detection(run.world.r_uav, &d),
+            None => Self::new(run.world.r_uav, run.world.lambda_p),
+        }
     }
 
     /// The kernel value at cell offset (`dx`, `dy`), both within [-r, r].
@@ -148,7 +176,7 @@ impl<'a> FadingMap<'a> {
     pub fn new(run: &'a RunData, logp: &[f32], raster: Raster<'a>) -> Self {
         Self {
             run,
-            kernel: Kernel::new(run.world.r_uav, run.world.lambda_p),
+            kernel: Kernel::of_run(run),
             logp: logp.to_vec(),
             cursor: vec![0; run.tracks.len()],
             k_done: 0,
@@ -300,6 +328,32 @@ mod tests {
         assert_eq!(k.at(10, 10), 0.0);
         let q = 25.0f64 * 25.0 / 1e4;
         assert!((k.at(3, 4) as f64 - (1.0 - 0.1 * (1.0 - q)).ln()).abs() < 1e-6);
+    }
+
+    /// The replay fades the map by the swarm's assumed detection (`bench/pd50`, `comm100` and
+    /// `combined` assume a constant pd), not always by the paper's quartic factor.
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn a_constant_assumed_detection_fades_by_its_pd() {
+        use crate::scenario::Detection;
+        let k = Kernel::with_detection(10.0, &Detection::Constant(0.5));
+        for (dx, dy) in [(0, 0), (3, 4), (6, 8), (10, 0)] {
+            assert!((k.at(dx, dy) - 0.5f32.ln()).abs() < 1e-6, "({dx}, {dy})");
+        }
+        assert_eq!(k.at(10, 10), 0.0, "outside the disc");
+        // The quartic form is the model's factor, bit for bit as f64 before the cast.
+        let q = Kernel::with_detection(10.0, &Detection::Quartic(0.1));
+        let model = libm::log(crate::maps::kernel::search_factor(0.1, 5.0, 10.0)) as f32;
+        assert_eq!(q.at(3, 4), model);
+        // The scenario of a pd50 run says so, and the run's kernel follows it.
+        let s = Scenario::builtin("bench/pd50").unwrap();
+        let p = crate::scenario::Params::from_scenario(&s);
+        assert!(
+            !matches!(p.assumed_detection, Detection::Quartic(_)),
+            "{:?}",
+            p.assumed_detection
+        );
     }
 
     #[test]

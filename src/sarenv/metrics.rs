@@ -358,7 +358,7 @@ impl Capsule {
 /// The scanlines' angle to the x axis, radians: no multiple of 45 degrees, so that no straight
 /// run of a grid-aligned path lies along a scanline (its buffer's edge would be a jump in the
 /// integrand, an error of up to `h / 2` times its length).
-const SCAN_ANGLE: f64 = 0.5;
+pub const SCAN_ANGLE: f64 = 0.5;
 
 /// Area (m²) of the union of the polylines buffered by `r`: on parallel scanlines `h` apart
 /// (at the middle of each strip, at [`SCAN_ANGLE`] to the axes), the exact union of the
