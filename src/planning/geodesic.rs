@@ -164,6 +164,27 @@ impl FreeMask {
         }
     }
 
+    /// The mask as row-aligned words: row y is words `y * words .. (y + 1) * words` with
+    /// `words = width.div_ceil(64)`, bit x % 64 of word x / 64 is cell x; bits past the row's
+    /// end are 0 (never free). The layout the reach flood and the viability kernel work on.
+    pub fn row_aligned(&self) -> Vec<u64> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let words = w.div_ceil(64);
+        let mut rows = vec![0u64; words * h];
+        for y in 0..h {
+            for k in 0..words {
+                let n = (w - 64 * k).min(64);
+                let bits = self.bits_from(y * w + 64 * k);
+                rows[y * words + k] = if n == 64 {
+                    bits
+                } else {
+                    bits & ((1u64 << n) - 1)
+                };
+            }
+        }
+        rows
+    }
+
     /// Whether cell `i` satisfies S_o.
     #[inline]
     pub fn is_free(&self, i: usize) -> bool {

@@ -49,20 +49,7 @@ pub fn connected_from(mask: &FreeMask, from: &[DVec2]) -> Reached {
 fn connected_within(mask: &FreeMask, from: &[DVec2], max_sweeps: usize) -> Reached {
     let (w, h) = (mask.width as usize, mask.height as usize);
     let words = w.div_ceil(64);
-    // Row-aligned copies of the free mask: row y is words y*words .. (y+1)*words, bit x%64 of
-    // word x/64 is cell x; bits past the row's end are 0 (never free).
-    let mut free = vec![0u64; words * h];
-    for y in 0..h {
-        for k in 0..words {
-            let n = (w - 64 * k).min(64);
-            let bits = mask.bits_from(y * w + 64 * k);
-            free[y * words + k] = if n == 64 {
-                bits
-            } else {
-                bits & ((1u64 << n) - 1)
-            };
-        }
-    }
+    let free = mask.row_aligned();
     let mut reach = vec![0u64; words * h];
     for p in from {
         if let Some(i) = mask.index_of(*p).filter(|&i| mask.is_free(i)) {

@@ -88,7 +88,7 @@ impl ViableSet {
         // Below 45 degrees no turn is possible at all (moves are at multiples of 45 degrees):
         // the loop argument fails, so every free cell is in the band.
         let all = every_cell || phi_max + ANGLE_EPS < std::f64::consts::FRAC_PI_4;
-        let free_rows = row_aligned(&free, w, h, words);
+        let free_rows = free.row_aligned();
         let band = if all {
             free_rows.clone()
         } else {
@@ -264,24 +264,6 @@ impl ViableSet {
     pub fn band_cells(&self) -> usize {
         self.xs.len()
     }
-}
-
-/// The free mask as row-aligned words: row y is words `y * words ..`, bit x % 64 of word x / 64
-/// is cell x; bits past the row's end are 0.
-fn row_aligned(free: &FreeMask, w: usize, h: usize, words: usize) -> Vec<u64> {
-    let mut rows = vec![0u64; words * h];
-    for y in 0..h {
-        for k in 0..words {
-            let n = (w - 64 * k).min(64);
-            let bits = free.bits_from(y * w + 64 * k);
-            rows[y * words + k] = if n == 64 {
-                bits
-            } else {
-                bits & ((1u64 << n) - 1)
-            };
-        }
-    }
-    rows
 }
 
 /// The free cells within [`LOOP_REACH`] cells (Chebyshev) of a blocked or off-map cell.
