@@ -232,6 +232,8 @@ impl Plugin for SwarmCorePlugin {
             planner: crate::planners::EXTERNAL.to_string(),
             step: 0,
             ended: None,
+            plans: Vec::new(),
+            homebound: Vec::new(),
         });
 
         let mut step = Schedule::new(SwarmStep);

@@ -1,9 +1,11 @@
 //! The safety guarantee tried from outside, as an embedder would break it: hostile planners and
 //! host systems of an outside crate, on generated worlds whose no-fly zones overlap the map's
 //! edges and each other. Whatever the planner writes, whatever a host system edits after it,
-//! whatever kind it claims: no UAV within R_safe of a zone, none off the map, no panic (docs/PLANNERS.md, "The guarantee"). Separation from other UAVs is kept as far as the
-//! turn limit allows: a planner that flies every UAV at one point can force two fixed-wing UAVs
-//! together (the built-in planners' separation is tested in tests/properties.rs).
+//! whatever kind it claims: no UAV within R_safe of a zone, none off the map, no panic
+//! (docs/EMBEDDING.md, "The guarantee"). Separation from other UAVs (the bail-out plans) and
+//! the return (the reserve rule) are counted and bounded by what was measured, not yet zero: a
+//! planner can park UAVs in loops where another must fly to land, and in a corridor too narrow
+//! to loop in S_u is checked one step ahead only.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
@@ -177,8 +179,8 @@ impl Planner for Hostile {
 }
 
 /// Every UAV's track stays on the map and R_safe from every zone. (UAVs lost for lack of
-/// resource are counted, not asserted: the built-in return does not yet land every UAV a
-/// hostile planner has flown to the end of its reserve; see docs/PLANNERS.md.)
+/// resource and separation steps are counted and bounded, not yet zero: see
+/// docs/EMBEDDING.md, "The guarantee".)
 fn assert_safe(world: &PreparedWorld, label: &str, out: &MissionOutput) {
     let s = &out.summary;
     let p = &world.params;
@@ -213,6 +215,7 @@ fn hostile_planners_cannot_break_the_guarantee() {
         Attack::Nothing,
     ];
     let mut overridden = 0.0;
+    let (mut all_lost, mut all_separations) = (0, 0);
     for attack in attacks {
         for returning in [false, true] {
             if returning && !matches!(attack, Attack::Kamikaze | Attack::OffMap) {
@@ -220,21 +223,33 @@ fn hostile_planners_cannot_break_the_guarantee() {
             }
             let planner = Hostile { attack, returning };
             let mut lost = 0;
+            let mut separations = 0;
             let method = Method::with_planner(&swarmsearch::methods::Mtpm, planner);
             for (i, w) in worlds.iter().enumerate() {
                 let out = run_mission(w, &method, Recording::default());
                 let label = format!("{attack:?} (returning {returning}) world {i}");
                 assert_safe(w, &label, &out);
                 lost += out.summary.lost;
+                separations += out.summary.separation_violations;
                 if out.summary.lost > 0 && std::env::var("ADV_DEBUG").is_ok() {
                     eprintln!("{label}: lost {:?}", out.record.lost);
                 }
                 overridden += out.summary.overridden_share;
             }
-            eprintln!("{attack:?} (returning {returning}): {lost} UAVs lost in {WORLDS} worlds");
+            eprintln!(
+                "{attack:?} (returning {returning}): {lost} UAVs lost, {separations} separation \
+                 steps in {WORLDS} worlds"
+            );
+            all_lost += lost;
+            all_separations += separations;
         }
     }
     assert!(overridden > 100.0, "the attacks must be overridden");
+    // Not yet zero (docs/EMBEDDING.md, "The guarantee"): the counts measured when the reserve
+    // rule and the bail-out plans came in (69 lost, 299 separation steps in 3600 UAV-missions;
+    // 124 and 3,980 before), as a bound that any regression breaks.
+    assert!(all_lost <= 69, "{all_lost} UAVs lost");
+    assert!(all_separations <= 299, "{all_separations} separation steps");
 }
 
 /// A host system that edits every move after the planner (and after the built-in return)

@@ -65,7 +65,7 @@ fn the_allowed_moves_are_what_the_core_accepts() {
     let prepared = PreparedWorld::new(&scenario, 3).unwrap();
     let method = Method::parse("mtpm", "aco_apf").unwrap();
     let mut d = Driver::new(prepared, &method, Recording::NOTHING, Returns::BuiltIn);
-    let (mut forbidden, mut allowed) = (0u32, 0u32);
+    let (mut forbidden, mut allowed, mut relaxed) = (0u32, 0u32, 0u32);
     // Alternate: an allowed move at even steps, a forbidden one (when there is one) at odd steps.
     while !d.ended() && d.step() < 400 {
         let sets = d.allowed_moves();
@@ -83,6 +83,7 @@ fn the_allowed_moves_are_what_the_core_accepts() {
                 None => None,
             })
             .collect();
+        let first = sets.iter().position(Option::is_some).unwrap_or(0);
         let kinds = d.act(&moves);
         for (i, (s, k)) in sets.iter().zip(&kinds).enumerate() {
             match (s, k) {
@@ -99,13 +100,20 @@ fn the_allowed_moves_are_what_the_core_accepts() {
                         // Allowed at the decision; the core checks it again as it applies it (a
                         // UAV before it in the step may have just moved too close).
                         allowed += u32::from(*k == DecisionKind::Custom);
-                    } else {
-                        // Replaced, by an allowed move or (nothing allowed once the UAVs
-                        // before it moved) the fallback.
+                    } else if i == first {
+                        // Replaced, by an allowed move or the fallback: the first UAV to move is
+                        // checked in the very context it was offered its moves in.
                         assert!(
                             matches!(k, DecisionKind::Overridden | DecisionKind::Fallback),
                             "{k:?}"
                         );
+                        forbidden += 1;
+                    } else if *k == DecisionKind::Custom {
+                        // Forbidden at the decision, where the UAVs before it were taken to fly
+                        // on along their bail-out plans, but accepted once they had moved
+                        // elsewhere: counted, and rare.
+                        relaxed += 1;
+                    } else {
                         forbidden += 1;
                     }
                 }
@@ -114,6 +122,7 @@ fn the_allowed_moves_are_what_the_core_accepts() {
         }
     }
     assert!(forbidden > 50 && allowed > 50, "{forbidden} {allowed}");
+    assert!(relaxed * 10 < forbidden, "{relaxed} of {forbidden}");
 }
 
 #[test]

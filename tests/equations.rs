@@ -1340,13 +1340,15 @@ fn return_rule_fires_at_the_threshold() {
 
 #[test]
 fn without_return_rule_uavs_are_lost_and_stay_put() {
-    // lambda_E = 0, e_reserve 0, straight return: S_e only fires at e <= 0, too late.
+    // lambda_E = 0, e_reserve 0, straight return: S_e only fires at e <= 0, too late. (With
+    // hard constraints the core's reserve rule would bring them home: tested below.)
     // The target is 140 cells from every airport: it cannot be captured with 100 cells of flight.
     let text = r#"Scenario(
         name: "lost",
         seed: 4,
         map: (width: 200, height: 200),
         uavs: (count: 4, resource: 100.0, lambda_e: 0.0, e_reserve: 0.0, return_path: straight),
+        decision: (hard_constraints: false),
         sensing: (r_uav: 10.0),
         world: explicit(
             targets: [(centre: (100.0, 100.0), radius: (8.0, 8.0), speed: 0.3)],
@@ -1396,6 +1398,37 @@ fn without_return_rule_uavs_are_lost_and_stay_put() {
             "resource {}",
             u.resource
         );
+    }
+}
+
+/// The core's reserve rule holds whatever S_e's constants say: with lambda_E = 0 and no reserve,
+/// under hard constraints, every UAV is sent home in time and lands, each with at least the rule's
+/// margin left minus the last few moves' slack (docs/MODEL-NOTES.md, "The reserve rule").
+#[test]
+fn the_reserve_rule_brings_every_uav_home_when_s_e_would_not() {
+    let text = r#"Scenario(
+        name: "reserve",
+        seed: 4,
+        map: (width: 200, height: 200),
+        uavs: (count: 4, resource: 100.0, lambda_e: 0.0, e_reserve: 0.0, return_path: straight),
+        sensing: (r_uav: 10.0),
+        world: explicit(
+            targets: [(centre: (100.0, 100.0), radius: (8.0, 8.0), speed: 0.3)],
+            obstacles: [],
+        ),
+    )"#;
+    let s = parse_scenario(text, Path::new("t.ron")).expect("valid");
+    let prepared = PreparedWorld::new(&s, s.seed).expect("explicit world");
+    let out = run_mission(&prepared, &swarmsearch::methods::Mtpm, Recording::default());
+    assert_eq!(out.summary.lost, 0);
+    assert_eq!(out.summary.landed, 4);
+    let mut app = step_to_end(&prepared);
+    for u in uavs(&mut app) {
+        assert_eq!(u.mode, UavMode::Landed);
+        assert!(u.resource >= 8.0 - 1e-9, "landed with {}", u.resource);
+        // It flew more than a straight out-and-back of half its resource: S_e alone (at e <= 0)
+        // never sent it home; the rule did, late.
+        assert!(u.flown > 80.0, "flew {}", u.flown);
     }
 }
 

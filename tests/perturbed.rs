@@ -69,6 +69,9 @@ proptest! {
             let r = &out.summary;
             prop_assert_eq!(r.incursions, 0, "{} seed {}: incursions", m, s.seed);
             prop_assert!(r.min_obstacle_distance >= s.uavs.r_safe, "{} seed {}: {}", m, s.seed, r.min_obstacle_distance);
+            if r.separation_violations > 0 || r.lost > 0 {
+                eprintln!("{m} seed {} uavs {}: {} separation steps, {} lost", s.seed, s.uavs.count, r.separation_violations, r.lost);
+            }
         }
     }
 }

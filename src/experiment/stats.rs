@@ -12,8 +12,9 @@ use std::f64::consts::PI;
 pub const METHOD_EXACT: &str = "exact";
 /// `method` value of [`Wilcoxon`] when the normal approximation was used.
 pub const METHOD_NORMAL: &str = "normal approximation with tie and continuity correction";
-/// `method` value of [`Wilcoxon`] when the input contained NaN (all statistics are NaN).
-pub const METHOD_NAN: &str = "undefined (NaN in input)";
+/// `method` value of [`Wilcoxon`] when the input contained NaN (all statistics are NaN): in a
+/// report, a metric no run defines (the least distance to a zone when no UAV ever flew a step).
+pub const METHOD_NAN: &str = "undefined (a value is missing or not a number)";
 
 /// Largest number of non-zero differences for which the exact distribution is used.
 const EXACT_MAX_N: usize = 50;

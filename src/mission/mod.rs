@@ -27,6 +27,12 @@ pub struct Mission {
     pub(crate) step: u32,
     /// Set when the mission ends.
     pub(crate) ended: Option<MissionEnded>,
+    /// The bail-out plan each flying UAV holds ([`crate::planning::bailout`]), by UAV index:
+    /// set by the core as it applies each step's moves.
+    pub(crate) plans: Vec<(u32, crate::planning::bailout::Plan)>,
+    /// The Returning UAVs (by index), as the mission state left them: Searching UAVs keep their
+    /// plans clear of the way these are coming home ([`crate::planning::move_context`]).
+    pub(crate) homebound: Vec<u32>,
 }
 
 /// The mission's state is the core's: a host system reads it through these (a `ResMut<Mission>`

@@ -3,21 +3,26 @@
 //! A straight-line return attraction has local minima behind obstacles. Once per world we compute
 //! G, the shortest-path distance from every cell to the nearest airport over 8-neighbour moves; a
 //! diagonal step may not cut the corner of a blocked cell (one violating S_o), and blocked cells
-//! cost `BLOCKED_FACTOR` times their length rather than infinity, so G exists everywhere and leads
-//! a UAV out of the margin first. Following the neighbour of least G(n) + cost is a navigation
+//! cost `BLOCKED_FACTOR` (100) times their length rather than infinity, so G exists everywhere
+//! and leads a UAV out of the margin first. The factor is large so that G does not cut through a
+//! zone's margin where it overlaps a map edge or another zone to save a detour: a UAV that may
+//! not enter the margin would follow such a G into a dead end (docs/MODEL-NOTES.md, "A return
+//! field that does not cut margins"). Following the neighbour of least G(n) + cost is a navigation
 //! function: no local minima.
 
 use crate::world::WorldSpec;
 use glam::{DVec2, IVec2};
 
 /// Cost factor of a step that touches a blocked cell.
-pub const BLOCKED_FACTOR: u64 = 10;
+pub const BLOCKED_FACTOR: u64 = 100;
 /// Fixed-point scale of the integer path costs (an orthogonal step costs 1000).
 const SCALE: f64 = 1000.0;
 const ORTHO: u64 = 1000;
 const DIAG: u64 = 1414; // sqrt(2) * 1000, rounded: relative error 1.5e-4
 /// The most a single step can cost.
 const MAX_STEP: u64 = DIAG * BLOCKED_FACTOR;
+/// Where costs saturate (as the sweeps' do): a step from it cannot wrap u32.
+const SATURATED: u32 = u32::MAX - 2 * MAX_STEP as u32;
 /// Raster sweeps tried before Dijkstra (`sweeps.rs`).
 const MAX_SWEEPS: usize = 64;
 
@@ -334,9 +339,9 @@ pub(super) fn dial_costs(mask: &FreeMask, sources: &[usize]) -> Vec<u32> {
     let n = mask.len();
     // Integer costs of at most MAX_STEP, so a ring of MAX_STEP + 1 buckets indexed by distance
     // holds every open cell; distances are exactly Dijkstra's (the order cells leave a bucket in
-    // cannot change them). Costs fit u32: the straight path to an airport, detoured around cut
-    // corners, costs at most 2 x ORTHO x BLOCKED_FACTOR = 20,000 per cell of max(Lx, Ly) <=
-    // 100,000 (the scenario bound).
+    // cannot change them). Costs fit u32 on every free cell of a map up to 13,000 cells a side
+    // (a path through free cells costs at most 2 x DIAG per cell of max(Lx, Ly)); past
+    // SATURATED they are not propagated (the sweeps saturate there too).
     let ring = MAX_STEP as usize + 1;
     let mut best = crate::maps::pages::filled(n, u32::MAX);
     let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); ring];
@@ -388,6 +393,11 @@ pub(super) fn dial_costs(mask: &FreeMask, sources: &[usize]) -> Vec<u32> {
                 } else {
                     len * BLOCKED_FACTOR as u32
                 };
+                // A cost past SATURATED (tens of thousands of blocked steps deep in a zone, on
+                // the largest maps) is not propagated: no sum wraps.
+                if u64::from(d) + u64::from(cost) > u64::from(SATURATED) {
+                    continue;
+                }
                 let nd = d + cost;
                 if nd < best[j] {
                     best[j] = nd;

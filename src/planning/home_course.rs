@@ -3,27 +3,43 @@
 //! UAV's state to any cell it lands in, with the return field's distance as the heuristic.
 //!
 //! The geodesic return field G counts cells, not turns: a UAV heading away from home, or along a
-//! wall, needs more than G to get there. The core uses this course when a Returning UAV's
-//! resource comes within a margin of G, so that the last of its reserve is spent on the
-//! shortest flight the turn limit allows.
+//! wall, or into a corridor too narrow to turn in, needs more than G to get there. The core's
+//! reserve rule ([`crate::systems::reserve`]) measures this course whenever a UAV's resource
+//! comes within a window of G: no move may leave a UAV less resource than the course home from
+//! where it gets to, and a UAV short of it flies the course.
+//!
+//! The search is exact (no horizon): with G as the heuristic (a lower bound of every course) the
+//! first landing state popped ends a shortest course. Lengths are summed in fixed point rounded
+//! up, so a course's length is never under-counted.
 
 use super::constraints::ANGLE_EPS;
 use super::geodesic::NEIGHBOURS;
-use super::moves::{angle_between, centre, move_angle, move_length};
+use super::moves::{angle_between, centre, move_angle};
 use super::viable::ViableSet;
 use glam::{DVec2, IVec2};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
-/// States expanded before the search gives up (the UAV then descends the return field).
-pub const MAX_EXPANSIONS: usize = 20_000;
+/// States expanded before the search gives up: the course is then taken as unknown, and the
+/// reserve rule treats the state as one it cannot come home from.
+pub const MAX_EXPANSIONS: usize = 200_000;
 
-/// Cells of course searched: beyond it the course is scored by the return field's distance
-/// (the turn limit's cost is a U-turn or a detour round a nearby margin, both shorter).
-pub const HORIZON: f64 = 32.0;
+/// Fixed-point scale of path lengths in the queue: the return field's own (an orthogonal move
+/// 1000, a diagonal one 1414), so that on open ground every state of a shortest course has the
+/// same f and the search follows one course instead of widening.
+const SCALE: f64 = 1000.0;
 
-/// Fixed-point scale of path lengths in the queue.
-const SCALE: f64 = 1024.0;
+/// A move's length in fixed point.
+#[inline]
+fn fixed_len(d: IVec2) -> u64 {
+    if d.x != 0 && d.y != 0 { 1414 } else { 1000 }
+}
+
+/// A fixed-point length as cells, rounded up: 1414 stands for sqrt 2 * 1000 = 1414.21.
+#[inline]
+fn cells(g: u64) -> f64 {
+    g as f64 / SCALE * (std::f64::consts::SQRT_2 / 1.414)
+}
 
 /// A queued state: (f, g longest first, x, y, heading index, first move index).
 type Entry = (u64, Reverse<u64>, i32, i32, u8, u8);
@@ -43,9 +59,9 @@ pub struct HomeQuery<'a> {
 }
 
 /// The first move and the length of the shortest course home from `cell` heading `heading`
-/// (any angle), or `None` when none is found within [`MAX_EXPANSIONS`]. Courses are searched
-/// [`HORIZON`] cells out; a course that reaches it is scored by its length so far plus the
-/// return field's distance from where it got to.
+/// (any angle) for a Returning UAV (at least one move: the UAV lands in the first cell within
+/// the landing radius that it reaches), or `None` when there is none, or none is found within
+/// [`MAX_EXPANSIONS`] states.
 pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f64)> {
     let lands = |c: IVec2| {
         let p = centre(c);
@@ -58,7 +74,6 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
     // instead of widening over all), then the state, so the course is the same on every machine.
     let mut open: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
     let mut best: HashMap<(i32, i32, u8), u64, BuildStateHasher> = HashMap::default();
-    let horizon = (HORIZON * SCALE) as u64;
     for (j, &d) in NEIGHBOURS.iter().enumerate() {
         if angle_between(move_angle(d), heading) > q.phi_max + ANGLE_EPS
             || !q.viable.allows(cell, d, true)
@@ -66,24 +81,40 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
             continue;
         }
         let c = cell + d;
-        let g = (move_length(d) * SCALE) as u64;
-        let f = g + (h(c) * SCALE) as u64;
+        let g = fixed_len(d);
+        let f = g + (h(c) * SCALE).round() as u64;
         if best.get(&key(c, j)).is_none_or(|&b| g < b) {
             best.insert(key(c, j), g);
             open.push(Reverse((f, Reverse(g), c.x, c.y, j as u8, j as u8)));
         }
     }
+    // A state in a cell the UAV lands in is not queued: the best course to one is kept, and
+    // returned once nothing queued can beat it by more than the landing radius (the return
+    // field's distance falls short by up to that much at the end of a course, so every state
+    // of a shortest course has an f up to that below its length: waiting for the exact one
+    // would expand every tie first).
+    let slack = (q.land_radius * SCALE).ceil() as u64;
+    let mut found: Option<(u64, u8)> = None;
+    for e in std::mem::take(&mut open).into_vec() {
+        let Reverse((_, Reverse(g), x, y, _, first)) = e;
+        if lands(IVec2::new(x, y)) {
+            if found.is_none_or(|(b, _)| g < b) {
+                found = Some((g, first));
+            }
+        } else {
+            open.push(e);
+        }
+    }
     let mut expanded = 0;
-    while let Some(Reverse((_, Reverse(g), x, y, hd, first))) = open.pop() {
+    while let Some(Reverse((f, Reverse(g), x, y, hd, first))) = open.pop() {
+        if let Some((gb, fb)) = found
+            && f + slack >= gb
+        {
+            return Some((NEIGHBOURS[fb as usize], cells(gb)));
+        }
         let c = IVec2::new(x, y);
         if best.get(&(x, y, hd)).is_some_and(|&b| b < g) {
             continue;
-        }
-        if lands(c) {
-            return Some((NEIGHBOURS[first as usize], g as f64 / SCALE));
-        }
-        if g >= horizon {
-            return Some((NEIGHBOURS[first as usize], g as f64 / SCALE + h(c)));
         }
         expanded += 1;
         if expanded > MAX_EXPANSIONS {
@@ -97,15 +128,21 @@ pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f
                 continue;
             }
             let n = c + d;
-            let gn = g + (move_length(d) * SCALE) as u64;
+            let gn = g + fixed_len(d);
+            if lands(n) {
+                if found.is_none_or(|(b, _)| gn < b) {
+                    found = Some((gn, first));
+                }
+                continue;
+            }
             if best.get(&key(n, j)).is_none_or(|&b| gn < b) {
                 best.insert(key(n, j), gn);
-                let f = gn + (h(n) * SCALE) as u64;
+                let f = gn + (h(n) * SCALE).round() as u64;
                 open.push(Reverse((f, Reverse(gn), n.x, n.y, j as u8, first)));
             }
         }
     }
-    None
+    found.map(|(g, first)| (NEIGHBOURS[first as usize], cells(g)))
 }
 
 /// A multiplicative hash of a state key (the default SipHash was a third of the search).

@@ -23,8 +23,9 @@ const DIAG: u32 = 1414;
 const ORTHO_BLOCKED: u32 = ORTHO * BLOCKED_FACTOR as u32;
 const DIAG_BLOCKED: u32 = DIAG * BLOCKED_FACTOR as u32;
 /// "Not reached yet": far enough below `u32::MAX` that adding one step cannot wrap. Every cell is
-/// reachable once there is a source (orthogonal steps always exist), and a reachable cell's cost
-/// is at most 2e9 (see `geodesic.rs`), so no final distance is this large.
+/// reachable once there is a source (orthogonal steps always exist). A step is taken from at most
+/// this (`from.min(INF)`), so no sum wraps: a cost that would pass it (a cell tens of thousands of
+/// blocked steps deep in a no-fly zone, on the largest maps) saturates there.
 const INF: u32 = u32::MAX - DIAG_BLOCKED;
 /// Candidate of a move that does not exist (a diagonal cutting a blocked cell's corner).
 const NO_EDGE: u32 = u32::MAX;
@@ -66,10 +67,7 @@ pub(crate) fn sweep_costs(
             sweeps.relax(max_passes)
         },
     );
-    done.then(|| {
-        debug_assert!(best.iter().all(|&b| b < INF), "a cell left unreached");
-        best
-    })
+    done.then_some(best)
 }
 
 /// A half-open span of a row's cells, empty when `lo >= hi`.
@@ -242,7 +240,7 @@ fn row_flags(mask: &FreeMask, y: usize, out: &mut [u8]) {
 /// free (0 or 1). Plain arithmetic, no branch, so loops of it vectorise.
 #[inline(always)]
 fn straight(from: u32, both: u8) -> u32 {
-    from + ORTHO_BLOCKED - u32::from(both) * (ORTHO_BLOCKED - ORTHO)
+    from.min(INF) + ORTHO_BLOCKED - u32::from(both) * (ORTHO_BLOCKED - ORTHO)
 }
 
 /// See [`straight`], for a diagonal step; `corners` whether the two cells whose corner it passes
@@ -250,7 +248,8 @@ fn straight(from: u32, both: u8) -> u32 {
 #[inline(always)]
 fn diagonal(from: u32, both: u8, corners: u8) -> u32 {
     let cut = u32::from(both & (corners ^ 1));
-    (from + DIAG_BLOCKED - u32::from(both) * (DIAG_BLOCKED - DIAG)) | NO_EDGE.wrapping_mul(cut)
+    (from.min(INF) + DIAG_BLOCKED - u32::from(both) * (DIAG_BLOCKED - DIAG))
+        | NO_EDGE.wrapping_mul(cut)
 }
 
 /// Relax cells `lo..hi` of `cur` from their three neighbours in the adjacent row `adj` (the same

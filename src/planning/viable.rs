@@ -45,6 +45,9 @@ pub struct ViableSet {
     /// The same for a Returning UAV, for which the cells it lands in (within the landing
     /// radius of an airport) end the flight: they are always alive.
     alive_home: Vec<u8>,
+    /// Row-aligned bits of the free cells within [`crate::planning::bailout::PLAN_REACH`] cells
+    /// of a blocked or off-map cell: elsewhere every bail-out plan fits.
+    near: Vec<u64>,
 }
 
 /// Bit j of `turns[i]`: a UAV heading along `NEIGHBOURS[i]` may move along `NEIGHBOURS[j]`.
@@ -92,8 +95,15 @@ impl ViableSet {
         let band = if all {
             free_rows.clone()
         } else {
-            band_rows(&free_rows, w, h, words)
+            band_rows(&free_rows, w, h, words, LOOP_REACH)
         };
+        let near = band_rows(
+            &free_rows,
+            w,
+            h,
+            words,
+            crate::planning::bailout::PLAN_REACH as usize,
+        );
         let mut row_start = Vec::with_capacity(h + 1);
         let mut xs = Vec::new();
         for y in 0..h {
@@ -118,6 +128,7 @@ impl ViableSet {
             xs,
             alive: Vec::new(),
             alive_home: Vec::new(),
+            near,
         };
         let turns = turn_masks(phi_max);
         set.alive = set.settle(turns, &|_| false);
@@ -260,14 +271,25 @@ impl ViableSet {
         })
     }
 
+    /// Whether a blocked or off-map cell lies within
+    /// [`crate::planning::bailout::PLAN_REACH`] cells (Chebyshev) of cell `c` (true off the map).
+    #[inline]
+    pub fn near_blocked(&self, c: IVec2) -> bool {
+        if !self.on_map(c) {
+            return true;
+        }
+        let (x, y) = (c.x as usize, c.y as usize);
+        self.near[y * self.words + x / 64] >> (x % 64) & 1 == 1 || !self.is_free(c)
+    }
+
     /// Number of cells whose states are stored (the band).
     pub fn band_cells(&self) -> usize {
         self.xs.len()
     }
 }
 
-/// The free cells within [`LOOP_REACH`] cells (Chebyshev) of a blocked or off-map cell.
-fn band_rows(free: &[u64], w: usize, h: usize, words: usize) -> Vec<u64> {
+/// The free cells within `r` cells (Chebyshev) of a blocked or off-map cell.
+fn band_rows(free: &[u64], w: usize, h: usize, words: usize, r: usize) -> Vec<u64> {
     let valid = |k: usize| {
         let n = (w - 64 * k).min(64);
         if n == 64 { u64::MAX } else { (1u64 << n) - 1 }
@@ -276,7 +298,6 @@ fn band_rows(free: &[u64], w: usize, h: usize, words: usize) -> Vec<u64> {
     let blocked: Vec<u64> = (0..h * words)
         .map(|i| !free[i] | !valid(i % words))
         .collect();
-    let r = LOOP_REACH;
     // Horizontal dilation by r, the cells left of x = 0 counting as blocked.
     let mut near_h = vec![0u64; h * words];
     for y in 0..h {

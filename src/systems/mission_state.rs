@@ -26,39 +26,16 @@ pub fn distance_home(mission: &Mission, p: &Params, cell: glam::IVec2) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Cells within which of S_e's threshold the turn the way home needs is measured: more than a
-/// U-turn under a 45-degree turn limit at a wall costs.
-pub const TURN_ALLOWANCE: f64 = 16.0;
-
-/// S_e's threshold for a Searching UAV (eq. 2): lambda_e G + e_reserve, plus, when the UAV heads
-/// more than 45 degrees off its way home and its resource is within [`TURN_ALLOWANCE`] of that,
-/// the extra length the turn limit forces on the shortest course home from its heading
-/// ([`crate::planning::home_course`]; docs/MODEL-NOTES.md, "S_e counts the turn home").
+/// S_e's threshold for a Searching UAV (eq. 2): lambda_e G + e_reserve, or, when it is more,
+/// what the core's reserve rule needs: the shortest course home the turn limit allows from the
+/// UAV's state plus the rule's margin and a move ([`crate::systems::reserve::switch_threshold`];
+/// docs/MODEL-NOTES.md, "The reserve rule").
 pub fn return_threshold(mission: &Mission, p: &Params, uav: &crate::agents::Uav) -> f64 {
-    let g = distance_home(mission, p, uav.cell);
-    let base = p.lambda_e * g + p.switches.e_reserve;
-    let Some(viable) = mission.prepared.viable.as_ref() else {
-        return base;
-    };
-    if uav.resource > base + TURN_ALLOWANCE {
-        return base;
-    }
-    let home = crate::systems::return_home::home_direction(mission, p, uav.cell);
-    let heading = glam::DVec2::new(libm::cos(uav.heading), libm::sin(uav.heading));
-    if home == glam::DVec2::ZERO || heading.dot(home) >= std::f64::consts::FRAC_1_SQRT_2 - 1e-9 {
-        return base;
-    }
-    let distance = |c: glam::IVec2| distance_home(mission, p, c);
-    let q = crate::planning::home_course::HomeQuery {
-        viable,
-        airports: &mission.prepared.world.airports,
-        land_radius: p.land_radius,
-        phi_max: p.phi_max,
-        distance: &distance,
-    };
-    match crate::planning::home_course::course_home(&q, uav.cell, uav.heading) {
-        Some((_, len)) => base + (len - g).max(0.0),
-        None => base,
+    let base = p.lambda_e * distance_home(mission, p, uav.cell) + p.switches.e_reserve;
+    if uav.resource > base {
+        base.max(crate::systems::reserve::switch_threshold(mission, p, uav))
+    } else {
+        base
     }
 }
 
@@ -134,9 +111,32 @@ pub fn update_modes(
                     reason,
                     resource: uav.resource,
                 });
+                // A UAV sent home where it lands lands now (one more move could take it out of
+                // the landing radius, with too little resource to turn back); one that has not
+                // flown yet takes off first, as it always did.
+                if uav.flown > 0.0
+                    && let Some(a) = airports
+                        .iter()
+                        .position(|a| a.distance(here) <= p.land_radius)
+                {
+                    uav.mode = UavMode::Landed;
+                    rec.landings.push(Recorder::event(k, id.0, None, here));
+                    landed.write(UavLanded {
+                        uav: id.0,
+                        step: k,
+                        airport: a,
+                        resource: uav.resource,
+                    });
+                }
             }
         }
     }
+    mission.homebound = uavs
+        .iter()
+        .filter(|(_, u, _)| u.mode == UavMode::Returning)
+        .map(|(id, _, _)| id.0)
+        .collect();
+    mission.homebound.sort_unstable();
     let done = uavs
         .iter()
         .all(|(_, u, _)| matches!(u.mode, UavMode::Landed | UavMode::Lost));

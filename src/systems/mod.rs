@@ -7,6 +7,7 @@ pub mod metrics;
 pub mod mission_state;
 pub mod movement;
 pub mod order;
+pub mod reserve;
 pub mod return_home;
 pub mod safety;
 pub mod sensing;

@@ -21,7 +21,7 @@ pub const RESOURCE_EPS: f64 = 1e-9;
 /// resource cannot pay for the move is Lost where it is, its resource 0.
 #[allow(clippy::too_many_arguments)]
 pub fn fly(
-    mission: Res<Mission>,
+    mut mission: ResMut<Mission>,
     p: Res<Params>,
     mut rec: ResMut<Recorder>,
     mut lost: MessageWriter<UavLost>,
@@ -70,15 +70,18 @@ pub fn fly(
             });
             continue;
         }
+        moves.commit_move(id.0, &uav, d);
         if d != glam::IVec2::ZERO {
             uav.cell += d;
             uav.heading = move_angle(d);
         }
-        moves.commit(id.0, uav.cell);
         uav.resource = (uav.resource - len).max(0.0);
         if uav.resource < RESOURCE_EPS {
             uav.resource = 0.0;
         }
         uav.flown += len;
     }
+    let plans = moves.plans();
+    drop(moves);
+    mission.plans = plans;
 }

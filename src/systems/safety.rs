@@ -8,26 +8,20 @@
 //! within the turn limit, on the map, into the viability kernel of the static constraints and
 //! R_safe from every other flying UAV); anything else is replaced by the allowed move nearest in
 //! direction (or, with none, the fallback) and reported as a [`MoveOverridden`] message. A
-//! Returning UAV whose move would leave it less resource than its distance home plus a margin
-//! flies the shortest course home the turn limit allows instead
-//! ([`crate::planning::home_course`]).
+//! move that would leave a UAV (Searching or Returning) less resource than the shortest course
+//! home from where it leads, plus a margin, is replaced by the first move of that course
+//! ([`crate::systems::reserve`]).
 
-use crate::agents::{Steering, Uav, UavMode};
+use crate::agents::{Steering, Uav};
 use crate::mission::Mission;
 use crate::planning::constraints::CandidateSet;
 use crate::planning::decision::{DecisionKind, apf_choice, straightest};
-use crate::planning::home_course::{HomeQuery, course_home};
 use crate::planning::move_context::MoveContext;
-use crate::planning::moves::{NEIGHBOURS, move_length};
+use crate::planning::moves::NEIGHBOURS;
 use crate::scenario::Params;
-use crate::systems::mission_state::distance_home;
+use crate::systems::reserve;
 use bevy_ecs::prelude::Message;
 use glam::IVec2;
-
-/// Cells of resource a Returning UAV keeps beyond its distance home before the core flies it
-/// the shortest course home the turn limit allows (at least `uavs.e_reserve`): about a U-turn
-/// under a 45-degree turn limit.
-pub const RETURN_MARGIN: f64 = 8.0;
 
 /// Why the core replaced a move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,7 +33,8 @@ pub enum Rejection {
     /// The move broke eq. (2): past the turn limit, off the map, into a no-fly zone's margin or
     /// a state from which no allowed move goes on, or within R_safe of another UAV.
     Forbidden,
-    /// A Returning UAV's move would have left it less resource than its way home needs.
+    /// The move would have left the UAV less resource than the shortest course home from where
+    /// it leads, plus the reserve rule's margin ([`crate::systems::reserve`]).
     ReturnReserve,
 }
 
@@ -107,10 +102,9 @@ pub fn checked_move(
         k => k,
     };
     let valid = wanted.filter(|d| NEIGHBOURS.contains(d));
-    let reserve = uav.mode == UavMode::Returning && p.switches.hard_constraints;
     if let Some(d) = valid
         && moves.allows(id, uav, d)
-        && !(reserve && short_of_home(mission, p, uav, d))
+        && reserve::keeps_reserve(mission, p, uav, d)
     {
         return (d, label, None);
     }
@@ -127,8 +121,8 @@ pub fn checked_move(
                 Some(d) if d != IVec2::ZERO => apf_choice(&opts, d.as_dvec2(), uav.heading),
                 _ => straightest(&opts, uav.heading),
             };
-            if reserve && short_of_home(mission, p, uav, next) {
-                next = homeward(mission, p, uav, &opts);
+            if !reserve::keeps_reserve(mission, p, uav, next) {
+                next = homeward(mission, p, moves, id, uav, &opts);
             }
             (next, DecisionKind::Overridden)
         }
@@ -136,54 +130,21 @@ pub fn checked_move(
     (next, kind, Some(reason))
 }
 
-/// Whether the move `d` leaves a Returning UAV less resource than its distance home from the
-/// cell it reaches plus the margin ([`RETURN_MARGIN`], at least `uavs.e_reserve`).
-fn short_of_home(mission: &Mission, p: &Params, uav: &Uav, d: IVec2) -> bool {
-    let left = uav.resource - move_length(d);
-    left < distance_home(mission, p, uav.cell + d) + RETURN_MARGIN.max(p.switches.e_reserve)
-}
-
-/// The first move of the shortest course home the turn limit allows
-/// ([`crate::planning::home_course`]) when it is allowed, else [`descent`].
-fn homeward(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
-    if let Some(viable) = &mission.prepared.viable {
-        let distance = |c: IVec2| distance_home(mission, p, c);
-        let q = HomeQuery {
-            viable,
-            airports: &mission.prepared.world.airports,
-            land_radius: p.land_radius,
-            phi_max: p.phi_max,
-            distance: &distance,
-        };
-        if let Some((d, _)) = course_home(&q, uav.cell, uav.heading)
-            && opts.contains(&d)
-        {
-            return d;
-        }
+/// The move home for a UAV short of its reserve: the first move of its shortest course home when
+/// the core allows it (S_u may keep it off a move [`CandidateSet`] left out for room), else the
+/// best of `opts` ([`reserve::homeward`]).
+fn homeward(
+    mission: &Mission,
+    p: &Params,
+    moves: &mut MoveContext,
+    id: u32,
+    uav: &Uav,
+    opts: &[IVec2],
+) -> IVec2 {
+    if let Some((d, _)) = reserve::first_move_home(mission, p, uav.cell, uav.heading)
+        && moves.allows(id, uav, d)
+    {
+        return d;
     }
-    descent(mission, p, uav, opts)
-}
-
-/// The allowed move that brings the UAV nearest home (least distance home from the cell it
-/// reaches), ties to the smallest turn then neighbour order.
-fn descent(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
-    let mut best = opts[0];
-    let mut key = distance_home(mission, p, uav.cell + best);
-    for &d in &opts[1..] {
-        let k = distance_home(mission, p, uav.cell + d);
-        if k < key {
-            best = d;
-            key = k;
-        }
-    }
-    let ties: Vec<IVec2> = opts
-        .iter()
-        .copied()
-        .filter(|&d| distance_home(mission, p, uav.cell + d) == key)
-        .collect();
-    if ties.len() > 1 {
-        straightest(&ties, uav.heading)
-    } else {
-        best
-    }
+    reserve::homeward(mission, p, uav, opts)
 }
