@@ -5,9 +5,12 @@
 use crate::agents::{Uav, UavMode, others_of};
 use crate::mission::Mission;
 use crate::planning::bailout::{self, PLAN_REACH, Plan, Track, apart, plans_from};
-use crate::planning::constraints::{CandidateSet, ConstraintInput, allowed, candidate_set};
+use crate::planning::constraints::{
+    ANGLE_EPS, CandidateSet, ConstraintInput, allowed, candidate_set,
+};
 use crate::planning::forces::{ForceInput, total_force};
 use crate::planning::moves::centre;
+use crate::planning::moves::{angle_between, move_angle};
 use crate::planning::viable::ViableSet;
 use crate::scenario::Params;
 use crate::world::Obstacle;
@@ -120,6 +123,23 @@ impl<'a> MoveContext<'a> {
     /// without a plan, where no plan fits at all (a corridor too narrow to loop in: there S_u is
     /// checked one step ahead only). A Returning UAV landing with the move needs none.
     pub fn plan_after(&self, id: u32, uav: &Uav, d: IVec2) -> Option<Option<Plan>> {
+        // Searching UAVs keep clear of the Returning UAVs' way home when some move lets them;
+        // when none does, the way home is not held against them (it would pin them where they
+        // are, in their plans' loops, and the Returning UAV with them).
+        if uav.mode != UavMode::Returning && !self.approaches.is_empty() {
+            let possible = super::moves::NEIGHBOURS.iter().any(|&m| {
+                angle_between(move_angle(m), uav.heading) <= self.p.phi_max + ANGLE_EPS
+                    && self
+                        .plan_with(id, uav, m, true)
+                        .is_some_and(|p| p.is_some())
+            });
+            return self.plan_with(id, uav, d, possible);
+        }
+        self.plan_with(id, uav, d, false)
+    }
+
+    /// [`Self::plan_after`], keeping clear of the Returning UAVs' way home when `clear_way`.
+    fn plan_with(&self, id: u32, uav: &Uav, d: IVec2, clear_way: bool) -> Option<Option<Plan>> {
         let Some(viable) = self.viable else {
             return Some(None);
         };
@@ -152,7 +172,7 @@ impl<'a> MoveContext<'a> {
         };
         let far_way = |a: &(u32, Track)| {
             a.0 == id
-                || returning
+                || !clear_way
                 || a.1
                     .iter()
                     .flatten()
@@ -172,7 +192,7 @@ impl<'a> MoveContext<'a> {
             .filter(|t| t.0 != id && within(&t.2))
             .map(|t| &t.2)
             .collect();
-        if !returning {
+        if clear_way {
             near.extend(
                 self.approaches
                     .iter()
