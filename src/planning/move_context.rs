@@ -40,7 +40,10 @@ pub struct MoveContext<'a> {
     /// Per Returning UAV: the way home down the return field from where it is (after this step
     /// and on), which Searching UAVs' plans keep R_safe from, so that no Searching UAV circles
     /// where another must fly to land.
-    approaches: Vec<(u32, Track)>,
+    approaches: std::cell::OnceCell<Vec<(u32, Track)>>,
+    /// The Returning UAVs and their cells (the approaches are traced from them when first needed).
+    homebound: Vec<(u32, IVec2)>,
+    geodesic: Option<&'a crate::planning::geodesic::GeodesicField>,
 }
 
 /// Cells beyond R_safe within which another UAV's plan can come near a plan from here: both
@@ -71,12 +74,40 @@ impl<'a> MoveContext<'a> {
                 (id, held, track)
             })
             .collect();
-        let approaches = match &mission.prepared.geodesic {
-            Some(g) if p.switches.hard_constraints => flying
+        let homebound = if p.switches.hard_constraints && mission.prepared.geodesic.is_some() {
+            flying
                 .iter()
                 .filter(|(id, _)| mission.homebound.binary_search(id).is_ok())
-                .map(|&(id, pos)| {
-                    let mut c = pos.floor().as_ivec2();
+                .map(|&(id, pos)| (id, pos.floor().as_ivec2()))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Self {
+            p,
+            obstacles: &mission.prepared.world.obstacles,
+            viable: mission.prepared.viable.as_ref(),
+            airports: &mission.prepared.world.airports,
+            geodesic: mission.prepared.geodesic.as_ref(),
+            homebound,
+            approaches: std::cell::OnceCell::new(),
+            others: Vec::with_capacity(flying.len()),
+            after: Vec::with_capacity(flying.len()),
+            tracks,
+            flying,
+        }
+    }
+
+    /// The Returning UAVs' ways home down G, traced once a context when first needed.
+    fn approaches(&self) -> &[(u32, Track)] {
+        self.approaches.get_or_init(|| {
+            let Some(g) = self.geodesic else {
+                return Vec::new();
+            };
+            self.homebound
+                .iter()
+                .map(|&(id, start)| {
+                    let mut c = start;
                     let mut t = [None; bailout::SPAN];
                     for slot in t.iter_mut() {
                         match g.descent(c) {
@@ -87,20 +118,18 @@ impl<'a> MoveContext<'a> {
                     }
                     (id, t)
                 })
-                .collect(),
-            _ => Vec::new(),
-        };
-        Self {
-            p,
-            obstacles: &mission.prepared.world.obstacles,
-            viable: mission.prepared.viable.as_ref(),
-            airports: &mission.prepared.world.airports,
-            approaches,
-            others: Vec::with_capacity(flying.len()),
-            after: Vec::with_capacity(flying.len()),
-            tracks,
-            flying,
-        }
+                .collect()
+        })
+    }
+
+    /// Whether a Returning UAV other than `id` is near enough to `cell` that its way home could
+    /// come within reach of a plan from a neighbour of it.
+    fn homebound_near(&self, id: u32, cell: IVec2) -> bool {
+        let reach = interaction(self.p.r_safe)
+            + (PLAN_REACH as f64 + 6.0 + bailout::SPAN as f64) * std::f64::consts::SQRT_2;
+        self.homebound
+            .iter()
+            .any(|&(j, c)| j != id && (c - cell).as_dvec2().length_squared() < reach * reach)
     }
 
     /// Whether the plans apply: hard constraints and the world's kernel.
@@ -126,7 +155,7 @@ impl<'a> MoveContext<'a> {
         // Searching UAVs keep clear of the Returning UAVs' way home when some move lets them;
         // when none does, the way home is not held against them (it would pin them where they
         // are, in their plans' loops, and the Returning UAV with them).
-        if uav.mode != UavMode::Returning && !self.approaches.is_empty() {
+        if uav.mode != UavMode::Returning && self.homebound_near(id, uav.cell) {
             let possible = super::moves::NEIGHBOURS.iter().any(|&m| {
                 angle_between(move_angle(m), uav.heading) <= self.p.phi_max + ANGLE_EPS
                     && self
@@ -178,7 +207,7 @@ impl<'a> MoveContext<'a> {
                     .flatten()
                     .all(|c| (*c - cell).as_dvec2().length_squared() >= aware * aware)
         };
-        if self.tracks.iter().all(far) && self.approaches.iter().all(far_way) {
+        if self.tracks.iter().all(far) && (!clear_way || self.approaches().iter().all(far_way)) {
             return Some(None);
         }
         let within = |t: &Track| {
@@ -194,7 +223,7 @@ impl<'a> MoveContext<'a> {
             .collect();
         if clear_way {
             near.extend(
-                self.approaches
+                self.approaches()
                     .iter()
                     .filter(|a| a.0 != id && within(&a.1))
                     .map(|a| &a.1),
