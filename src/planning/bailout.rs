@@ -27,7 +27,7 @@ pub const MAX_STRAIGHT: u8 = 4;
 const LOOP: usize = 8;
 
 /// Steps over which two plans are compared: both are in their loops after `MAX_STRAIGHT + 1`
-/// steps, and loops repeat every [`LOOP`].
+/// steps, and loops repeat every 8 moves.
 pub const SPAN: usize = MAX_STRAIGHT as usize + 1 + LOOP + 1;
 
 /// Cells (Chebyshev) a plan's cells can lie from its start: the straight part and a loop.
