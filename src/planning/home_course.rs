@@ -14,7 +14,7 @@
 
 use super::constraints::ANGLE_EPS;
 use super::geodesic::NEIGHBOURS;
-use super::moves::{angle_between, centre, move_angle};
+use super::moves::{angle_between, move_angle};
 use super::viable::ViableSet;
 use glam::{DVec2, IVec2};
 use std::cmp::Reverse;
@@ -63,10 +63,7 @@ pub struct HomeQuery<'a> {
 /// the landing radius that it reaches), or `None` when there is none, or none is found within
 /// [`MAX_EXPANSIONS`] states.
 pub fn course_home(q: &HomeQuery, cell: IVec2, heading: f64) -> Option<(IVec2, f64)> {
-    let lands = |c: IVec2| {
-        let p = centre(c);
-        q.airports.iter().any(|a| a.distance(p) <= q.land_radius)
-    };
+    let lands = |c: IVec2| super::moves::landing_airport(q.airports, q.land_radius, c).is_some();
     let h = |c: IVec2| ((q.distance)(c) - q.land_radius).max(0.0);
     let key = |c: IVec2, d: usize| (c.x, c.y, d as u8);
     // (f, longest g first, x, y, heading, first move index): among states of equal f the one
@@ -171,6 +168,7 @@ type BuildStateHasher = std::hash::BuildHasherDefault<StateHasher>;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planning::moves::centre;
     use crate::world::WorldSpec;
 
     #[test]

@@ -139,10 +139,7 @@ impl<'a> MoveContext<'a> {
 
     /// Whether a Returning UAV lands in `c`.
     fn lands(&self, c: IVec2) -> bool {
-        let here = centre(c);
-        self.airports
-            .iter()
-            .any(|a| a.distance(here) <= self.p.land_radius)
+        super::moves::landing_airport(self.airports, self.p.land_radius, c).is_some()
     }
 
     /// Whether the bail-out rule lets UAV `id` make the move `d` (a neighbour offset), and the

@@ -64,6 +64,15 @@ pub fn on_map(c: IVec2, width: u32, height: u32) -> bool {
     c.x >= 0 && c.y >= 0 && (c.x as u32) < width && (c.y as u32) < height
 }
 
+/// The airport (index) within `land_radius` of cell `c`'s centre, if any: where a Returning UAV
+/// lands (MODEL.md section 2). The first in index order when several are.
+pub fn landing_airport(airports: &[DVec2], land_radius: f64, c: IVec2) -> Option<usize> {
+    let here = centre(c);
+    airports
+        .iter()
+        .position(|a| a.distance(here) <= land_radius)
+}
+
 #[cfg(test)]
 mod angle_table_tests {
     use super::*;

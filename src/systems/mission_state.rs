@@ -4,7 +4,7 @@
 use crate::agents::{Steering, Target, Uav, UavId, UavMode};
 use crate::metrics::Recorder;
 use crate::mission::{Mission, MissionEnded, ReturnReason, UavLanded, UavLost, UavReturning};
-use crate::planning::moves::centre;
+use crate::planning::moves::{centre, landing_airport};
 use crate::scenario::{Params, ReturnPath};
 use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
@@ -62,20 +62,21 @@ pub fn update_modes(
             continue;
         };
         let here = centre(uav.cell);
+        let landing = landing_airport(&airports, p.land_radius, uav.cell);
+        let mut land = |uav: &mut Uav, a: usize| {
+            uav.mode = UavMode::Landed;
+            rec.landings.push(Recorder::event(k, id.0, None, here));
+            landed.write(UavLanded {
+                uav: id.0,
+                step: k,
+                airport: a,
+                resource: uav.resource,
+            });
+        };
         match uav.mode {
             UavMode::Returning => {
-                if let Some(a) = airports
-                    .iter()
-                    .position(|a| a.distance(here) <= p.land_radius)
-                {
-                    uav.mode = UavMode::Landed;
-                    rec.landings.push(Recorder::event(k, id.0, None, here));
-                    landed.write(UavLanded {
-                        uav: id.0,
-                        step: k,
-                        airport: a,
-                        resource: uav.resource,
-                    });
+                if let Some(a) = landing {
+                    land(&mut uav, a);
                     continue;
                 }
             }
@@ -115,18 +116,9 @@ pub fn update_modes(
                 // the landing radius, with too little resource to turn back); one that has not
                 // flown yet takes off first, as it always did.
                 if uav.flown > 0.0
-                    && let Some(a) = airports
-                        .iter()
-                        .position(|a| a.distance(here) <= p.land_radius)
+                    && let Some(a) = landing
                 {
-                    uav.mode = UavMode::Landed;
-                    rec.landings.push(Recorder::event(k, id.0, None, here));
-                    landed.write(UavLanded {
-                        uav: id.0,
-                        step: k,
-                        airport: a,
-                        resource: uav.resource,
-                    });
+                    land(&mut uav, a);
                 }
             }
         }

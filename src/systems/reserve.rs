@@ -12,7 +12,7 @@
 use crate::agents::{Uav, UavMode};
 use crate::mission::Mission;
 use crate::planning::home_course::{HomeQuery, course_home};
-use crate::planning::moves::{centre, move_angle, move_length};
+use crate::planning::moves::{landing_airport, move_angle, move_length};
 use crate::scenario::Params;
 use crate::systems::mission_state::distance_home;
 use glam::IVec2;
@@ -38,13 +38,7 @@ pub fn applies(mission: &Mission, p: &Params) -> bool {
 
 /// Whether `cell` is one a Returning UAV lands in.
 fn lands(mission: &Mission, p: &Params, cell: IVec2) -> bool {
-    let here = centre(cell);
-    mission
-        .prepared
-        .world
-        .airports
-        .iter()
-        .any(|a| a.distance(here) <= p.land_radius)
+    landing_airport(&mission.prepared.world.airports, p.land_radius, cell).is_some()
 }
 
 /// The length of the shortest course home, within the turn limit and the Returning kernel, of
