@@ -1338,25 +1338,31 @@ fn return_rule_fires_at_the_threshold() {
     assert_eq!(turned, 2);
 }
 
-#[test]
-fn without_return_rule_uavs_are_lost_and_stay_put() {
-    // lambda_E = 0, e_reserve 0, straight return: S_e only fires at e <= 0, too late. (With
-    // hard constraints the core's reserve rule would bring them home: tested below.)
-    // The target is 140 cells from every airport: it cannot be captured with 100 cells of flight.
-    let text = r#"Scenario(
-        name: "lost",
+/// lambda_E = 0, e_reserve 0, a straight return and 100 cells of flight: S_e only fires at
+/// e <= 0, too late. The target is 140 cells from every airport: it cannot be captured.
+fn no_return_rule(hard_constraints: bool) -> std::sync::Arc<PreparedWorld> {
+    let text = format!(
+        r#"Scenario(
+        name: "no-return-rule",
         seed: 4,
         map: (width: 200, height: 200),
         uavs: (count: 4, resource: 100.0, lambda_e: 0.0, e_reserve: 0.0, return_path: straight),
-        decision: (hard_constraints: false),
+        decision: (hard_constraints: {hard_constraints}),
         sensing: (r_uav: 10.0),
         world: explicit(
             targets: [(centre: (100.0, 100.0), radius: (8.0, 8.0), speed: 0.3)],
             obstacles: [],
         ),
-    )"#;
-    let s = parse_scenario(text, Path::new("t.ron")).expect("valid");
-    let prepared = PreparedWorld::new(&s, s.seed).expect("explicit world");
+    )"#
+    );
+    let s = parse_scenario(&text, Path::new("t.ron")).expect("valid");
+    PreparedWorld::new(&s, s.seed).expect("explicit world")
+}
+
+#[test]
+fn without_return_rule_uavs_are_lost_and_stay_put() {
+    // Without hard constraints (with them the core's reserve rule brings them home: below).
+    let prepared = no_return_rule(false);
     assert!(prepared.geodesic.is_none());
     let out = run_mission(&prepared, &swarmsearch::methods::Mtpm, Recording::default());
     assert!(!out.summary.timed_out);
@@ -1402,23 +1408,11 @@ fn without_return_rule_uavs_are_lost_and_stay_put() {
 }
 
 /// The core's reserve rule holds whatever S_e's constants say: with lambda_E = 0 and no reserve,
-/// under hard constraints, every UAV is sent home in time and lands, each with at least the rule's
-/// margin left minus the last few moves' slack (docs/MODEL-NOTES.md, "The reserve rule").
+/// under hard constraints, every UAV is sent home in time and lands with at least the rule's
+/// margin left (docs/MODEL-NOTES.md, "The reserve rule").
 #[test]
 fn the_reserve_rule_brings_every_uav_home_when_s_e_would_not() {
-    let text = r#"Scenario(
-        name: "reserve",
-        seed: 4,
-        map: (width: 200, height: 200),
-        uavs: (count: 4, resource: 100.0, lambda_e: 0.0, e_reserve: 0.0, return_path: straight),
-        sensing: (r_uav: 10.0),
-        world: explicit(
-            targets: [(centre: (100.0, 100.0), radius: (8.0, 8.0), speed: 0.3)],
-            obstacles: [],
-        ),
-    )"#;
-    let s = parse_scenario(text, Path::new("t.ron")).expect("valid");
-    let prepared = PreparedWorld::new(&s, s.seed).expect("explicit world");
+    let prepared = no_return_rule(true);
     let out = run_mission(&prepared, &swarmsearch::methods::Mtpm, Recording::default());
     assert_eq!(out.summary.lost, 0);
     assert_eq!(out.summary.landed, 4);

@@ -110,15 +110,10 @@ pub fn switch_threshold(mission: &Mission, p: &Params, uav: &Uav) -> f64 {
     }
 }
 
-/// The move that brings a UAV home soonest among `opts` (moves the core allows it): the first
-/// move of its shortest course home when it is one of them, else the one of least length plus
-/// course home from where it leads (ties to neighbour order).
-pub fn homeward(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
-    if let Some((d, _)) = first_move_home(mission, p, uav.cell, uav.heading)
-        && opts.contains(&d)
-    {
-        return d;
-    }
+/// The move of `opts` (moves the core allows the UAV) of least length plus course home from where
+/// it leads (ties to neighbour order); with no course known from any, the nearest by the return
+/// field. For a UAV whose own shortest course home begins with a move the core does not allow.
+pub fn least_way_home(mission: &Mission, p: &Params, uav: &Uav, opts: &[IVec2]) -> IVec2 {
     let returning = uav.mode == UavMode::Returning;
     let cost = |d: IVec2| {
         course_length(mission, p, uav.cell + d, move_angle(d), returning)

@@ -132,7 +132,8 @@ pub fn checked_move(
 
 /// The move home for a UAV short of its reserve: the first move of its shortest course home when
 /// the core allows it (S_u may keep it off a move [`CandidateSet`] left out for room), else the
-/// best of `opts` ([`reserve::homeward`]).
+/// best of `opts` ([`reserve::least_way_home`]: the first move is then not among them, since `opts`
+/// holds only moves the core allows).
 fn homeward(
     mission: &Mission,
     p: &Params,
@@ -146,5 +147,5 @@ fn homeward(
     {
         return d;
     }
-    reserve::homeward(mission, p, uav, opts)
+    reserve::least_way_home(mission, p, uav, opts)
 }
