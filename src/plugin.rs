@@ -234,6 +234,7 @@ impl Plugin for SwarmCorePlugin {
             ended: None,
             plans: Vec::new(),
             homebound: Vec::new(),
+            in_the_way: Vec::new(),
         });
 
         let mut step = Schedule::new(SwarmStep);

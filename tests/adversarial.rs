@@ -3,9 +3,10 @@
 //! edges and each other. Whatever the planner writes, whatever a host system edits after it,
 //! whatever kind it claims: no UAV within R_safe of a zone, none off the map, no panic
 //! (docs/EMBEDDING.md, "The guarantee"). Separation from other UAVs (the bail-out plans) and
-//! the return (the reserve rule) are counted and bounded by what was measured, not yet zero: a
-//! planner can park UAVs in loops where another must fly to land, and in a corridor too narrow
-//! to loop in S_u is checked one step ahead only.
+//! the return (the reserve rule, the airports' discs, giving way) are counted and bounded by
+//! what was measured, not yet zero: two Returning UAVs flying side by side can pin each other
+//! heading away from home, and in a corridor too narrow to loop in S_u is checked one step
+//! ahead only.
 
 use bevy_app::{App, Plugin};
 use bevy_ecs::prelude::*;
@@ -245,11 +246,12 @@ fn hostile_planners_cannot_break_the_guarantee() {
         }
     }
     assert!(overridden > 100.0, "the attacks must be overridden");
-    // Not yet zero (docs/EMBEDDING.md, "The guarantee"): the counts measured when the reserve
-    // rule and the bail-out plans came in (91 lost, 103 separation steps in 3600 UAV-missions;
-    // 124 and 3,980 before), as a bound that any regression breaks.
-    assert!(all_lost <= 91, "{all_lost} UAVs lost");
-    assert!(all_separations <= 103, "{all_separations} separation steps");
+    // Not yet zero (docs/EMBEDDING.md, "The guarantee"): the counts measured when the airports'
+    // discs and giving way came in (1 lost, 76 separation steps in 3600 UAV-missions; 91 and 103
+    // with the reserve rule and the bail-out plans alone, 124 and 3,980 before them), as a bound
+    // that any regression breaks.
+    assert!(all_lost <= 1, "{all_lost} UAVs lost");
+    assert!(all_separations <= 76, "{all_separations} separation steps");
 }
 
 /// A host system that edits every move after the planner (and after the built-in return)

@@ -1419,10 +1419,13 @@ fn the_reserve_rule_brings_every_uav_home_when_s_e_would_not() {
     let mut app = step_to_end(&prepared);
     for u in uavs(&mut app) {
         assert_eq!(u.mode, UavMode::Landed);
-        assert!(u.resource >= 8.0 - 1e-9, "landed with {}", u.resource);
-        // It flew more than a straight out-and-back of half its resource: S_e alone (at e <= 0)
-        // never sent it home; the rule did, late.
-        assert!(u.flown > 80.0, "flew {}", u.flown);
+        // The rule's margin (32 cells) is left, and not much more: the rule sent it home as late
+        // as it allows, having flown more than half its resource out and back (S_e alone, at
+        // e <= 0, never sent it home).
+        let margin = swarmsearch::systems::reserve::RETURN_MARGIN;
+        assert!(u.resource >= margin - 1e-9, "landed with {}", u.resource);
+        assert!(u.resource < margin + 4.0, "landed with {}", u.resource);
+        assert!(u.flown > 50.0, "flew {}", u.flown);
     }
 }
 

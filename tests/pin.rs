@@ -38,7 +38,7 @@ fn paper_world_7_is_pinned() {
         ));
     }
     let expected = [
-        "mtpm k=1963 captured=4 coverage=0.164693 r_tpm=0.342658720 landed=4 lost=0 incursions=0 steps_csv=4a213df0cf5eec91 tracks_csv=93f18bb1bf0acc74",
+        "mtpm k=1961 captured=4 coverage=0.164685 r_tpm=0.342658720 landed=4 lost=0 incursions=0 steps_csv=a04a16aaf20458df tracks_csv=68f056cefa5ccf04",
         "tpm k=1948 captured=6 coverage=0.307576 r_tpm=0.523242932 landed=4 lost=0 incursions=0 steps_csv=b3943c3f8cc78dca tracks_csv=d52f13b54dbcfb7e",
     ];
     assert_eq!(got, expected, "the pinned mission changed");

@@ -106,6 +106,7 @@ fn log_events(
             ReturnReason::Resource => "resource low",
             ReturnReason::AllCaptured => "all captured",
             ReturnReason::Planner => "sent home by its planner",
+            ReturnReason::GiveWay => "sent home to give way",
         };
         log.push(format!("k {:>5}  UAV {} returns ({why})", r.step, r.uav));
     }

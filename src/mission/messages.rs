@@ -25,6 +25,9 @@ pub enum ReturnReason {
     AllCaptured,
     /// The planner sent it home (`Steering::request_return`).
     Planner,
+    /// The core sent it home: close to an airport, it was in a Returning UAV's way and no move
+    /// let it keep clear (docs/MODEL-NOTES.md, "Giving way").
+    GiveWay,
 }
 
 /// A UAV switched to Returning.

@@ -33,6 +33,11 @@ pub struct Mission {
     /// The Returning UAVs (by index), as the mission state left them: Searching UAVs keep their
     /// plans clear of the way these are coming home ([`crate::planning::move_context`]).
     pub(crate) homebound: Vec<u32>,
+    /// The Searching UAVs (by index) that were in a Returning UAV's way as the last step's moves
+    /// were applied, with no move to keep clear ([`MoveContext::in_the_way`]).
+    ///
+    /// [`MoveContext::in_the_way`]: crate::planning::move_context::MoveContext::in_the_way
+    pub(crate) in_the_way: Vec<u32>,
 }
 
 /// The mission's state is the core's: a host system reads it through these (a `ResMut<Mission>`

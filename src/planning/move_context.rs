@@ -24,7 +24,9 @@ use glam::{DVec2, IVec2};
 /// allowed only when the state it leads to has a bail-out plan R_safe from every other UAV's
 /// ([`crate::planning::bailout`]), and the positions S_u is checked against are where the other
 /// UAVs will be after the step (the moved ones' new cells, the others' next cells on their
-/// plans).
+/// plans). A Searching UAV also keeps its plan out of the airports' discs and clear of the
+/// Returning UAVs' ways home, and gives way when it cannot ([`MoveContext::plan_after`],
+/// docs/MODEL-NOTES.md, "Airports kept clear, and giving way").
 pub struct MoveContext<'a> {
     p: &'a Params,
     obstacles: &'a [Obstacle],
@@ -43,6 +45,9 @@ pub struct MoveContext<'a> {
     approaches: std::cell::OnceCell<Vec<(u32, Track)>>,
     /// The Returning UAVs and their cells (the approaches are traced from them when first needed).
     homebound: Vec<(u32, IVec2)>,
+    /// The level of [`Keep`] last found for a UAV's state ([`MoveContext::keep_level`]),
+    /// forgotten when a UAV commits its move.
+    level: std::cell::Cell<Option<(LevelKey, Keep)>>,
     geodesic: Option<&'a crate::planning::geodesic::GeodesicField>,
 }
 
@@ -51,6 +56,29 @@ pub struct MoveContext<'a> {
 /// starts a move from where it is.
 fn interaction(r_safe: f64) -> f64 {
     r_safe + (2 * PLAN_REACH + 1) as f64 * std::f64::consts::SQRT_2
+}
+
+/// Cells beyond the landing radius and R_safe that a Searching UAV's bail-out plan keeps from
+/// every airport (room for a Returning UAV's last turns before it lands): see
+/// [`MoveContext::plan_after`].
+pub const AIRPORT_CLEARANCE: f64 = 3.0;
+
+/// What a Searching UAV's plan keeps clear of, beyond the other UAVs' plans: the Returning UAVs'
+/// ways home, and the airports' discs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Keep {
+    way: bool,
+    airports: bool,
+}
+
+/// A UAV's state and what it wants to keep clear of: (index, cell, heading's bits, want).
+type LevelKey = (u32, IVec2, u64, Keep);
+
+impl Keep {
+    const NONE: Keep = Keep {
+        way: false,
+        airports: false,
+    };
 }
 
 impl<'a> MoveContext<'a> {
@@ -91,6 +119,7 @@ impl<'a> MoveContext<'a> {
             geodesic: mission.prepared.geodesic.as_ref(),
             homebound,
             approaches: std::cell::OnceCell::new(),
+            level: std::cell::Cell::new(None),
             others: Vec::with_capacity(flying.len()),
             after: Vec::with_capacity(flying.len()),
             tracks,
@@ -122,14 +151,48 @@ impl<'a> MoveContext<'a> {
         })
     }
 
-    /// Whether a Returning UAV other than `id` is near enough to `cell` that its way home could
-    /// come within reach of a plan from a neighbour of it.
-    fn homebound_near(&self, id: u32, cell: IVec2) -> bool {
+    /// Whether UAV `id` gives way to Returning UAV `j`: every Searching UAV does; Returning UAVs
+    /// keep apart by their plans alone.
+    fn yields_to(&self, id: u32, uav: &Uav, j: u32) -> bool {
+        j != id && uav.mode != UavMode::Returning
+    }
+
+    /// Whether a Returning UAV that UAV `id` gives way to is near enough to `uav.cell` that its
+    /// way home could come within reach of a plan from a neighbour of it.
+    fn homebound_near(&self, id: u32, uav: &Uav) -> bool {
         let reach = interaction(self.p.r_safe)
             + (PLAN_REACH as f64 + 6.0 + bailout::SPAN as f64) * std::f64::consts::SQRT_2;
-        self.homebound
+        self.homebound.iter().any(|&(j, c)| {
+            self.yields_to(id, uav, j) && (c - uav.cell).as_dvec2().length_squared() < reach * reach
+        })
+    }
+
+    /// The radius of the disc round each airport that Searching UAVs' plans keep out of: the
+    /// landing radius, R_safe and [`AIRPORT_CLEARANCE`].
+    fn airport_radius(&self) -> f64 {
+        self.p.land_radius + self.p.r_safe + AIRPORT_CLEARANCE
+    }
+
+    /// Whether `c` lies in an airport's disc.
+    fn in_airport_disc(&self, c: IVec2) -> bool {
+        let (r, at) = (self.airport_radius(), centre(c));
+        self.airports.iter().any(|a| at.distance(*a) < r)
+    }
+
+    /// Whether a plan from a neighbour of `cell` can reach an airport's disc.
+    fn airport_near(&self, cell: IVec2) -> bool {
+        let r = self.airport_radius() + (PLAN_REACH as f64 + 2.0) * std::f64::consts::SQRT_2;
+        let at = centre(cell);
+        self.airports.iter().any(|a| at.distance(*a) < r)
+    }
+
+    /// Whether the move from `from` to `to` takes a UAV farther from every airport whose disc
+    /// `to` lies in.
+    fn leaves_airports(&self, from: IVec2, to: IVec2) -> bool {
+        let (r, f, t) = (self.airport_radius(), centre(from), centre(to));
+        self.airports
             .iter()
-            .any(|&(j, c)| j != id && (c - cell).as_dvec2().length_squared() < reach * reach)
+            .all(|a| t.distance(*a) >= r || t.distance(*a) > f.distance(*a) + 1e-9)
     }
 
     /// Whether the plans apply: hard constraints and the world's kernel.
@@ -148,24 +211,64 @@ impl<'a> MoveContext<'a> {
     /// forbidden (plans fit there, but none keeps clear of the others). `Some(None)`: allowed
     /// without a plan, where no plan fits at all (a corridor too narrow to loop in: there S_u is
     /// checked one step ahead only). A Returning UAV landing with the move needs none.
+    ///
+    /// A Searching UAV's plan also keeps clear, when some move lets it, of each airport's disc
+    /// (the landing radius plus R_safe plus [`AIRPORT_CLEARANCE`]; inside a disc, as after its
+    /// launch, it may only fly farther from the airport), and then of the Returning UAVs' way
+    /// home. So no Searching UAV circles over an airport, where a Returning UAV must fly to
+    /// land, whatever its planner wants: one that holds a plan clear of the discs can always
+    /// follow it. Where no move lets it keep clear, what it cannot keep clear of is not held
+    /// against it (that would pin it where it is, and a Returning UAV with it).
     pub fn plan_after(&self, id: u32, uav: &Uav, d: IVec2) -> Option<Option<Plan>> {
-        // Searching UAVs keep clear of the Returning UAVs' way home when some move lets them;
-        // when none does, the way home is not held against them (it would pin them where they
-        // are, in their plans' loops, and the Returning UAV with them).
-        if uav.mode != UavMode::Returning && self.homebound_near(id, uav.cell) {
-            let possible = super::moves::NEIGHBOURS.iter().any(|&m| {
-                angle_between(move_angle(m), uav.heading) <= self.p.phi_max + ANGLE_EPS
-                    && self
-                        .plan_with(id, uav, m, true)
-                        .is_some_and(|p| p.is_some())
-            });
-            return self.plan_with(id, uav, d, possible);
+        let searching = uav.mode != UavMode::Returning;
+        let want = Keep {
+            way: self.homebound_near(id, uav),
+            airports: searching && self.airport_near(uav.cell),
+        };
+        if want == Keep::NONE {
+            return self.plan_with(id, uav, d, Keep::NONE);
         }
-        self.plan_with(id, uav, d, false)
+        let keep = self.keep_level(id, uav, want);
+        self.plan_with(id, uav, d, keep)
     }
 
-    /// [`Self::plan_after`], keeping clear of the Returning UAVs' way home when `clear_way`.
-    fn plan_with(&self, id: u32, uav: &Uav, d: IVec2, clear_way: bool) -> Option<Option<Plan>> {
+    /// The most of `want` that some move of UAV `id` within the turn limit can keep clear of with
+    /// a plan (a move allowed without one, far from every other UAV, does not count): the
+    /// airports before the way home (remembered for the UAV's state).
+    fn keep_level(&self, id: u32, uav: &Uav, want: Keep) -> Keep {
+        let key = (id, uav.cell, uav.heading.to_bits(), want);
+        if let Some((k, level)) = self.level.get()
+            && k == key
+        {
+            return level;
+        }
+        let possible = |keep: Keep| {
+            super::moves::NEIGHBOURS.iter().any(|&m| {
+                angle_between(move_angle(m), uav.heading) <= self.p.phi_max + ANGLE_EPS
+                    && self
+                        .plan_with(id, uav, m, keep)
+                        .is_some_and(|p| p.is_some())
+            })
+        };
+        let levels = [
+            want,
+            Keep { way: false, ..want },
+            Keep {
+                airports: false,
+                ..want
+            },
+        ];
+        let level = levels
+            .into_iter()
+            .find(|&k| k != Keep::NONE && possible(k))
+            .unwrap_or(Keep::NONE);
+        self.level.set(Some((key, level)));
+        level
+    }
+
+    /// [`Self::plan_after`], keeping clear of what `keep` says.
+    fn plan_with(&self, id: u32, uav: &Uav, d: IVec2, keep: Keep) -> Option<Option<Plan>> {
+        let clear_way = keep.way;
         let Some(viable) = self.viable else {
             return Some(None);
         };
@@ -185,6 +288,15 @@ impl<'a> MoveContext<'a> {
         if returning && self.lands(cell) {
             return Some(Some(first));
         }
+        // Inside an airport's disc a Searching UAV keeping clear only flies away from it (and
+        // its plan is not held to the discs); outside, its plan keeps out of them.
+        let inside = keep.airports && self.in_airport_disc(cell);
+        if inside && !self.leaves_airports(uav.cell, cell) {
+            return None;
+        }
+        let discs = keep.airports && !inside;
+        let clear_of_discs =
+            |t: &Track| !discs || t.iter().flatten().all(|c| !self.in_airport_disc(*c));
         let reach = interaction(self.p.r_safe);
         let here = centre(cell);
         // No other UAV within reach of a plan from here, nor within two steps of that: no plan
@@ -197,14 +309,17 @@ impl<'a> MoveContext<'a> {
                 || t.2[0].is_none_or(|c| (c - cell).as_dvec2().length_squared() >= aware * aware)
         };
         let far_way = |a: &(u32, Track)| {
-            a.0 == id
+            !self.yields_to(id, uav, a.0)
                 || !clear_way
                 || a.1
                     .iter()
                     .flatten()
                     .all(|c| (*c - cell).as_dvec2().length_squared() >= aware * aware)
         };
-        if self.tracks.iter().all(far) && (!clear_way || self.approaches().iter().all(far_way)) {
+        if !keep.airports
+            && self.tracks.iter().all(far)
+            && (!clear_way || self.approaches().iter().all(far_way))
+        {
             return Some(None);
         }
         let within = |t: &Track| {
@@ -212,21 +327,33 @@ impl<'a> MoveContext<'a> {
                 .flatten()
                 .any(|c| centre(*c).distance(here) < reach)
         };
-        let mut near: Vec<&Track> = self
+        let near: Vec<&Track> = self
             .tracks
             .iter()
             .filter(|t| t.0 != id && within(&t.2))
             .map(|t| &t.2)
             .collect();
-        if clear_way {
-            near.extend(
-                self.approaches()
-                    .iter()
-                    .filter(|a| a.0 != id && within(&a.1))
-                    .map(|a| &a.1),
-            );
-        }
-        if !viable.near_blocked(cell) && near.is_empty() {
+        // The ways home are kept clear of in space, not just step by step: a Returning UAV
+        // flies its way home only when its own plans from it are clear of this UAV's.
+        let ways: Vec<&Track> = if clear_way {
+            self.approaches()
+                .iter()
+                .filter(|a| self.yields_to(id, uav, a.0) && within(&a.1))
+                .map(|a| &a.1)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let off_ways = |t: &Track| {
+            ways.iter().all(|w| {
+                t.iter().flatten().all(|c| {
+                    w.iter()
+                        .flatten()
+                        .all(|o| (*c - *o).as_dvec2().length() >= self.p.r_safe)
+                })
+            })
+        };
+        if !keep.airports && !viable.near_blocked(cell) && near.is_empty() && ways.is_empty() {
             return Some(Some(first));
         }
         let lands = |c: IVec2| returning && self.lands(c);
@@ -237,7 +364,10 @@ impl<'a> MoveContext<'a> {
             }
             any_fits = true;
             let t = pl.track(0, &lands);
-            if near.iter().all(|o| apart(&t, o, self.p.r_safe)) {
+            if clear_of_discs(&t)
+                && near.iter().all(|o| apart(&t, o, self.p.r_safe))
+                && off_ways(&t)
+            {
                 return Some(Some(pl));
             }
         }
@@ -259,7 +389,7 @@ impl<'a> MoveContext<'a> {
                 .filter(|&d| self.plan_after(id, uav, d).is_some())
                 .collect();
             if !kept.is_empty() {
-                return CandidateSet::Options(kept);
+                return CandidateSet::Options(self.give_way(id, uav, kept));
             }
         }
         // None of those has a plan: every move eq. (2) allows that has one (the set above may
@@ -272,7 +402,7 @@ impl<'a> MoveContext<'a> {
             .filter(|&d| self.plan_after(id, uav, d).is_some())
             .collect();
         if !all.is_empty() {
-            return CandidateSet::Options(all);
+            return CandidateSet::Options(self.give_way(id, uav, all));
         }
         match self.held(id) {
             Some(pl) if pl.cell == uav.cell => CandidateSet::Fallback(pl.first_move()),
@@ -280,12 +410,70 @@ impl<'a> MoveContext<'a> {
         }
     }
 
+    /// Whether Searching UAV `id` is in a Returning UAV's way home and no move lets it keep clear
+    /// of it (see [`Self::plan_after`]): it then gives way, and close to an airport the core
+    /// sends it home ([`crate::mission::ReturnReason::GiveWay`]).
+    pub fn in_the_way(&self, id: u32, uav: &Uav) -> bool {
+        self.planned() && self.must_give_way(id, uav)
+    }
+
+    /// [`Self::in_the_way`], with the plans known to apply.
+    fn must_give_way(&self, id: u32, uav: &Uav) -> bool {
+        if uav.mode == UavMode::Returning || !self.homebound_near(id, uav) {
+            return false;
+        }
+        let want = Keep {
+            way: true,
+            airports: uav.mode != UavMode::Returning && self.airport_near(uav.cell),
+        };
+        !self.keep_level(id, uav, want).way
+    }
+
+    /// How far the state `d` leads UAV `id` to stays from the Returning UAVs' ways home.
+    fn way_distance(&self, id: u32, uav: &Uav, d: IVec2) -> f64 {
+        let at = centre(uav.cell + d);
+        self.approaches()
+            .iter()
+            .filter(|a| self.yields_to(id, uav, a.0))
+            .flat_map(|a| a.1.iter().flatten())
+            .map(|c| centre(*c).distance(at))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The moves of `opts` that a Searching UAV in a Returning UAV's way, unable to keep clear of
+    /// it in one move, makes to give way: those that take it farthest from the way (all of
+    /// `opts` otherwise). It leaves the way within a few moves, whatever its planner wants, and
+    /// the Returning UAV is not held circling behind it.
+    fn give_way(&self, id: u32, uav: &Uav, opts: Vec<IVec2>) -> Vec<IVec2> {
+        if opts.len() < 2 || !self.must_give_way(id, uav) {
+            return opts;
+        }
+        let dist: Vec<f64> = opts
+            .iter()
+            .map(|&d| self.way_distance(id, uav, d))
+            .collect();
+        let best = dist.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        opts.into_iter()
+            .zip(dist)
+            .filter(|&(_, x)| x >= best - 1e-9)
+            .map(|(d, _)| d)
+            .collect()
+    }
+
     /// Whether UAV `id` may make the move `d` ([`allowed`]: a member of its candidate set's
-    /// options, and with a bail-out plan R_safe from every other UAV's).
+    /// options, with a bail-out plan R_safe from every other UAV's, and one that gives way to a
+    /// Returning UAV when it must).
     pub fn allows(&mut self, id: u32, uav: &Uav, d: IVec2) -> bool {
         self.ask(id);
-        allowed(uav.cell, uav.heading, d, &self.input(uav))
-            && (!self.planned() || self.plan_after(id, uav, d).is_some())
+        let ok = allowed(uav.cell, uav.heading, d, &self.input(uav))
+            && (!self.planned() || self.plan_after(id, uav, d).is_some());
+        if !ok || !self.planned() || !self.must_give_way(id, uav) {
+            return ok;
+        }
+        match self.candidates(id, uav) {
+            CandidateSet::Options(opts) => opts.contains(&d),
+            CandidateSet::Fallback(f) => f == d,
+        }
     }
 
     /// The plan UAV `id` holds (as the step began, or as taken this step).
@@ -312,6 +500,7 @@ impl<'a> MoveContext<'a> {
 
     /// UAV `id` no longer flies (it was lost): the UAVs asked about after it do not see it.
     pub fn remove(&mut self, id: u32) {
+        self.level.set(None);
         self.flying.retain(|(j, _)| *j != id);
         self.tracks.retain(|t| t.0 != id);
     }
@@ -321,6 +510,7 @@ impl<'a> MoveContext<'a> {
     /// (each later one keeps R_safe from where the earlier ones will be). The paper's planner
     /// checks every UAV against the snapshot instead (MODEL.md section 6).
     pub fn commit(&mut self, id: u32, cell: IVec2) {
+        self.level.set(None);
         let Some(k) = self.flying.iter().position(|(j, _)| *j == id) else {
             return;
         };
@@ -345,6 +535,7 @@ impl<'a> MoveContext<'a> {
     /// see it where `d` takes it, on the plan it takes there ([`Self::plan_after`]; with none, it
     /// is taken to stay there).
     pub fn commit_move(&mut self, id: u32, uav: &Uav, d: IVec2) {
+        self.level.set(None);
         let Some(k) = self.flying.iter().position(|(j, _)| *j == id) else {
             return;
         };

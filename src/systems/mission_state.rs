@@ -9,6 +9,12 @@ use crate::scenario::{Params, ReturnPath};
 use crate::systems::order::InIdOrder;
 use bevy_ecs::prelude::*;
 
+/// The return field's distance (cells) within which a Searching UAV in a Returning UAV's way,
+/// with no move to keep clear, is sent home ([`ReturnReason::GiveWay`]): about an airport's
+/// disc ([`crate::planning::move_context::AIRPORT_CLEARANCE`]) and two loops beyond it, where
+/// UAVs circling in front of an airport would hold the Returning ones behind them.
+pub const GIVE_WAY_HOME: f64 = 30.0;
+
 /// The distance home used by S_e: G at the cell, or straight to the nearest airport.
 pub fn distance_home(mission: &Mission, p: &Params, cell: glam::IVec2) -> f64 {
     if p.switches.return_path == ReturnPath::Geodesic
@@ -101,6 +107,10 @@ pub fn update_modes(
                 Some(ReturnReason::Resource)
             } else if steer.request_return {
                 Some(ReturnReason::Planner)
+            } else if mission.in_the_way.binary_search(&id.0).is_ok()
+                && distance_home(&mission, &p, uav.cell) <= GIVE_WAY_HOME
+            {
+                Some(ReturnReason::GiveWay)
             } else {
                 None
             };

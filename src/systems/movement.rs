@@ -35,12 +35,16 @@ pub fn fly(
         return;
     }
     let mut moves = MoveContext::new(&p, &mission, flying);
+    let mut in_the_way = Vec::new();
     for &(_, e) in order {
         let Ok((id, mut uav, mut steer)) = uavs.get_mut(e) else {
             continue;
         };
         if !uav.mode.flying() {
             continue;
+        }
+        if moves.in_the_way(id.0, &uav) {
+            in_the_way.push(id.0);
         }
         let (d, kind, rejected) = checked_move(&mission, &p, &mut moves, id.0, &uav, &steer);
         if let Some(reason) = rejected {
@@ -84,4 +88,5 @@ pub fn fly(
     let plans = moves.plans();
     drop(moves);
     mission.plans = plans;
+    mission.in_the_way = in_the_way;
 }

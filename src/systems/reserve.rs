@@ -18,8 +18,11 @@ use crate::systems::mission_state::distance_home;
 use glam::IVec2;
 
 /// Cells of resource a UAV keeps beyond the shortest course home from where each move takes it
-/// (at least `uavs.e_reserve`): room for the detours another UAV close by forces (S_u).
-pub const RETURN_MARGIN: f64 = 8.0;
+/// (at least `uavs.e_reserve`): room for what other UAVs close by make it fly beyond that course
+/// (S_u), such as waiting a loop or two (8 moves each) behind another before it can turn in to
+/// land. On the hostile planners' worlds of `tests/adversarial.rs`, 8, 16, 24 and 32 cells lost
+/// 47, 7, 6 and 1 UAVs (docs/MODEL-NOTES.md, "The reserve rule").
+pub const RETURN_MARGIN: f64 = 32.0;
 
 /// Cells beyond G within which the course home is measured: the most the turn limit is taken
 /// to add to G (a U-turn in the open costs about 4; a U-turn at the end of a corridor of
