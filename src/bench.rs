@@ -19,19 +19,9 @@ use std::path::{Path, PathBuf};
 /// that results of different versions are never compared.
 pub const SUITE_VERSION: u32 = 1;
 
-/// The suite's scenarios (embedded names), in table order.
-pub const SCENARIOS: &[&str] = &[
-    "bench/pd50",
-    "bench/stale",
-    "bench/noprior",
-    "bench/drift",
-    "bench/evasive",
-    "bench/comm100",
-    "bench/short",
-    "bench/crowd",
-    "bench/narrow",
-    "bench/combined",
-];
+/// The suite's scenarios (embedded names), in table order: listed once, with the embedded
+/// scenarios ([`crate::scenario::SUITE`]).
+pub const SCENARIOS: &[&str] = crate::scenario::SUITE;
 
 /// Every built-in planner, each with the prior it is meant for: the paper's ACO-APF on the MTPM,
 /// the prior-free random walk and lawnmower on the uniform prior, the greedy look-ahead and the

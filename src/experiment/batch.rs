@@ -416,10 +416,10 @@ pub fn run_batch_with(
             tracks: is_example,
             search_rate_each_step: keep,
         };
-        // Held, on maps up to 4 M cells: above, two copies would be too many; it is computed
-        // again to be written.
-        let cells = u64::from(prepared.world.width) * u64::from(prepared.world.height);
-        let prior = (is_example && cells <= 4_000_000).then(|| prepared.prior(method.prior()));
+        // Held where a run writes its prior (`output::PRIOR_CELLS`): above, two copies would be
+        // too many; it is computed again to be written.
+        let written = crate::output::writes_prior(prepared.world.width, prepared.world.height);
+        let prior = (is_example && written).then(|| prepared.prior(method.prior()));
         let out = run_mission(&prepared, method, recording);
         let row = RunRow::new(w, &out.summary);
         let result = RunResult {

@@ -18,22 +18,31 @@ pub struct BuiltinScenario {
     pub text: &'static str,
 }
 
+/// [`BUILTIN`] and [`SUITE`] from one list of names: the scenarios of the benchmark suite come
+/// last, after `suite:`, so that their names are written once.
 macro_rules! builtin {
-    ($($name:literal),* $(,)?) => {
-        &[$(BuiltinScenario {
+    ($($name:literal),* ; suite: $($bench:literal),* $(,)?) => {
+        /// Every file under `scenarios/`, in the order `builtin_names` lists them.
+        pub const BUILTIN: &[BuiltinScenario] = &[$(BuiltinScenario {
             name: $name,
             text: include_str!(concat!("../../scenarios/", $name, ".ron")),
-        }),*]
+        }),*, $(BuiltinScenario {
+            name: $bench,
+            text: include_str!(concat!("../../scenarios/", $bench, ".ron")),
+        }),*];
+
+        /// The benchmark suite's scenarios, in its table order ([`crate::bench::SCENARIOS`]).
+        pub const SUITE: &[&str] = &[$($bench),*];
     };
 }
 
-/// Every file under `scenarios/`, in the order `builtin_names` lists them.
-pub const BUILTIN: &[BuiltinScenario] = builtin![
+builtin![
     "paper",
     "small",
     "swarm8",
     "large",
-    "swarm64",
+    "swarm64";
+    suite:
     "bench/pd50",
     "bench/stale",
     "bench/noprior",

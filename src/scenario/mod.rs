@@ -14,7 +14,7 @@ mod tree;
 mod validate;
 
 pub use builtin::{
-    BUILTIN, BuiltinScenario, builtin_names, builtin_text, load_scenario_or_builtin,
+    BUILTIN, BuiltinScenario, SUITE, builtin_names, builtin_text, load_scenario_or_builtin,
     read_scenario_text,
 };
 pub use load::{
