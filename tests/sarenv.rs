@@ -246,6 +246,38 @@ fn the_command_writes_sarenvs_columns_and_plans_it_can_rescore() {
         std::fs::read(out.join("sarenv.csv")).unwrap(),
         std::fs::read(out2.join("sarenv.csv")).unwrap()
     );
+    // The dataset's figure: a PNG of the size its two planners take, the same bytes on one
+    // thread.
+    let png = std::fs::read(out.join("dataset1_medium_120/figure.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let (w, h) = swarmsearch::report::sarenv_fig::size(2);
+    let k = swarmsearch::report::raster::PNG_SCALE;
+    let dims = |b: &[u8]| {
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    };
+    assert_eq!(dims(&png), (w * k, h * k));
+    assert_eq!(
+        png,
+        std::fs::read(out2.join("dataset1_medium_120/figure.png")).unwrap()
+    );
+
+    // --no-figures draws none.
+    let out3 = dir.path().join("out3");
+    let o = run(&[
+        f.to_str().unwrap(),
+        "--planners",
+        "Pizza",
+        "--no-figures",
+        "--out",
+        out3.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(
+        out3.join("dataset1_medium_120/Pizza/paths.geojson")
+            .exists()
+    );
+    assert!(!out3.join("dataset1_medium_120/figure.png").exists());
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! `swarmsearch sarenv`: SAREnv's datasets, every planner on each, scored by SAREnv's rules;
 //! writes `sarenv.csv` (SAREnv's columns), `sarenv.md` (beside SAREnv's published values when
-//! `--published` points at its tables) and each plan as GeoJSON. Every input is checked before
+//! `--published` points at its tables), each plan as GeoJSON and a figure per dataset and team
+//! size (the heatmap with every planner's paths, the likelihood over the distance flown).
+//! Every input is checked before
 //! anything runs; the output is built in a staging directory and moved into place.
 
 use super::{Failure, claim_out};
@@ -63,6 +65,9 @@ pub struct SarenvArgs {
     /// Worker threads (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Do not draw the figures (`<dataset>/figure.png`).
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// `sarenv`.
@@ -205,6 +210,35 @@ pub fn sarenv(a: SarenvArgs) -> Result<(), Failure> {
             };
             let fc = feature_collection(&r.paths, &r.dataset, r.planner.name());
             write_atomic(&dir.join(file), &json_bytes(&fc))?;
+        }
+        if !a.no_figures {
+            let figures: Vec<(&Environment, usize)> = envs
+                .iter()
+                .flat_map(|e| a.drones.iter().map(move |&n| (e, n)))
+                .collect();
+            let drawn: Vec<Result<(PathBuf, Vec<u8>), Failure>> = pool.install(|| {
+                figures
+                    .par_iter()
+                    .map(|&(env, n)| {
+                        let evals: Vec<&Evaluation> = results
+                            .iter()
+                            .filter(|r| r.dataset == env.name && r.n == n)
+                            .collect();
+                        let file = if a.drones.len() == 1 {
+                            "figure.png".to_string()
+                        } else {
+                            format!("figure_n{n}.png")
+                        };
+                        let png = swarmsearch::report::sarenv_fig::figure(env, &evals)
+                            .map_err(|e| Failure::Internal(format!("{}: figure: {e}", env.name)))?;
+                        Ok((stage.join(&env.name).join(file), png))
+                    })
+                    .collect()
+            });
+            for d in drawn {
+                let (path, png) = d?;
+                write_atomic(&path, &png)?;
+            }
         }
         let manifest = serde_json::json!({
             "kind": "sarenv",

@@ -20,6 +20,7 @@ pub mod paths_fig;
 pub mod prior_fig;
 pub mod raster;
 pub mod replay;
+pub mod sarenv_fig;
 pub mod sensing;
 pub mod suite;
 pub mod synthetic;
