@@ -198,7 +198,6 @@ pub enum Failure {
     /// Bad input: exit 2.
     Input(String),
     /// Something else: exit 1.
-    #[allow(dead_code)]
     Internal(String),
 }
 

@@ -50,12 +50,23 @@ pub fn square_area<DB: DrawingBackend>(
     let (w, h) = (world.width as f64, world.height as f64);
     let area = area.margin(8, 0, 0, 0).titled(title, font(17.0)).rd()?;
     let probe = builder(&area).build_cartesian_2d(0.0..w, 0.0..h).rd()?;
-    let (xr, yr) = probe.plotting_area().get_pixel_range();
-    let (pw, ph) = ((xr.end - xr.start) as f64, (yr.end - yr.start) as f64);
-    let s = (pw / w).min(ph / h);
-    let ex = (pw - w * s).max(0.0) as u32;
-    let ey = (ph - h * s).max(0.0) as u32;
-    Ok(area.margin(ey / 2, ey - ey / 2, ex / 2, ex - ex / 2))
+    let (top, bottom, left, right) = equal_aspect_margins(&probe, (w, h));
+    Ok(area.margin(top, bottom, left, right))
+}
+
+/// The margins (top, bottom, left, right, px) that shrink the area under `probe`, a chart of
+/// `(dx, dy)` data units, so that a chart built the same way on what is left has equal x and y
+/// scales.
+pub fn equal_aspect_margins<DB: DrawingBackend>(
+    probe: &MapChart<'_, DB>,
+    (dx, dy): (f64, f64),
+) -> (u32, u32, u32, u32) {
+    let (_, _, pw, ph) = plot_rect(probe);
+    let (pw, ph) = (pw as f64, ph as f64);
+    let s = (pw / dx).min(ph / dy);
+    let ex = (pw - dx * s).max(0.0) as u32;
+    let ey = (ph - dy * s).max(0.0) as u32;
+    (ey / 2, ey - ey / 2, ex / 2, ex - ex / 2)
 }
 
 /// The height of a `w` x `h` map panel cut to the world's aspect: a wide map's panel loses

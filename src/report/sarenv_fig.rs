@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::error::OrRender;
-use super::mapchart::{Mark, draw_legend, font};
+use super::mapchart::{Mark, draw_legend, equal_aspect_margins, font, plot_rect};
 use super::palette;
 use super::raster::{Layer, figure_png};
 use crate::sarenv::environment::Environment;
@@ -70,13 +70,7 @@ pub fn figure(env: &Environment, evals: &[&Evaluation]) -> Result<Vec<u8>, Strin
                 .y_labels(5)
                 .draw()
                 .rd()?;
-            let (xr, yr) = chart.plotting_area().get_pixel_range();
-            rects.push((
-                xr.start,
-                yr.start,
-                (xr.end - xr.start) as usize,
-                (yr.end - yr.start) as usize,
-            ));
+            rects.push(plot_rect(&chart));
             for (u, p) in e.paths.iter().enumerate() {
                 let pts: Vec<(f64, f64)> = p.iter().map(|&(x, y)| (km(x, cx), km(y, cy))).collect();
                 let style = palette::category(u).stroke_width(1);
@@ -134,12 +128,8 @@ fn square<DB: DrawingBackend>(
         .y_label_area_size(LABELS.1)
         .build_cartesian_2d(0.0..dx, 0.0..dy)
         .rd()?;
-    let (xr, yr) = probe.plotting_area().get_pixel_range();
-    let (pw, ph) = ((xr.end - xr.start) as f64, (yr.end - yr.start) as f64);
-    let s = (pw / dx).min(ph / dy);
-    let ex = (pw - dx * s).max(0.0) as u32;
-    let ey = (ph - dy * s).max(0.0) as u32;
-    Ok(area.margin(ey / 2, ey - ey / 2, ex / 2, ex - ex / 2))
+    let (top, bottom, left, right) = equal_aspect_margins(&probe, (dx, dy));
+    Ok(area.margin(top, bottom, left, right))
 }
 
 /// The likelihood score against the distance flown per UAV, one line per planner.
