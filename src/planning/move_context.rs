@@ -220,16 +220,22 @@ impl<'a> MoveContext<'a> {
     /// follow it. Where no move lets it keep clear, what it cannot keep clear of is not held
     /// against it (that would pin it where it is, and a Returning UAV with it).
     pub fn plan_after(&self, id: u32, uav: &Uav, d: IVec2) -> Option<Option<Plan>> {
-        let searching = uav.mode != UavMode::Returning;
-        let want = Keep {
-            way: self.homebound_near(id, uav),
-            airports: searching && self.airport_near(uav.cell),
-        };
+        let want = self.wants(id, uav);
         if want == Keep::NONE {
             return self.plan_with(id, uav, d, Keep::NONE);
         }
         let keep = self.keep_level(id, uav, want);
         self.plan_with(id, uav, d, keep)
+    }
+
+    /// What UAV `id`'s plans would keep clear of, were some move to let them: the way home of a
+    /// Returning UAV near enough (for a Searching UAV), and the airports' discs when one is near
+    /// (for a Searching UAV).
+    fn wants(&self, id: u32, uav: &Uav) -> Keep {
+        Keep {
+            way: self.homebound_near(id, uav),
+            airports: uav.mode != UavMode::Returning && self.airport_near(uav.cell),
+        }
     }
 
     /// The most of `want` that some move of UAV `id` within the turn limit can keep clear of with
@@ -419,14 +425,8 @@ impl<'a> MoveContext<'a> {
 
     /// [`Self::in_the_way`], with the plans known to apply.
     fn must_give_way(&self, id: u32, uav: &Uav) -> bool {
-        if uav.mode == UavMode::Returning || !self.homebound_near(id, uav) {
-            return false;
-        }
-        let want = Keep {
-            way: true,
-            airports: uav.mode != UavMode::Returning && self.airport_near(uav.cell),
-        };
-        !self.keep_level(id, uav, want).way
+        let want = self.wants(id, uav);
+        want.way && !self.keep_level(id, uav, want).way
     }
 
     /// How far the state `d` leads UAV `id` to stays from the Returning UAVs' ways home.
@@ -467,7 +467,7 @@ impl<'a> MoveContext<'a> {
         self.ask(id);
         let ok = allowed(uav.cell, uav.heading, d, &self.input(uav))
             && (!self.planned() || self.plan_after(id, uav, d).is_some());
-        if !ok || !self.planned() || !self.must_give_way(id, uav) {
+        if !ok || !self.in_the_way(id, uav) {
             return ok;
         }
         match self.candidates(id, uav) {
